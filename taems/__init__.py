@@ -1,0 +1,3 @@
+"""TAEMS: task structures, their textual format and their semantics."""
+
+__all__: list[str] = []

@@ -1,0 +1,3 @@
+"""The world process: pymunk physics behind each agent's perspective layer."""
+
+__all__: list[str] = []
