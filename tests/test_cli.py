@@ -8,7 +8,10 @@ from agentrt.cli import main
 
 def test_version_flag_prints_the_distribution_version() -> None:
     out = subprocess.run(
-        [sys.executable, "-m", "agentrt.cli", "--version"], capture_output=True, text=True, check=True
+        [sys.executable, "-m", "agentrt.cli", "--version"],
+        capture_output=True,
+        text=True,
+        check=True,
     )
     assert out.stdout.startswith("agentrt ")
 
