@@ -57,7 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"agentrt {version('agentrt')}")
     commands = Commands(parser.add_subparsers(dest="command", metavar="COMMAND"))
     for name in _COMMAND_MODULES:
-        module: _CommandModule = import_module(name)  # type: ignore[assignment]
+        module: _CommandModule = import_module(name)
         module.register(commands)
     return parser
 
