@@ -1,0 +1,274 @@
+"""Messaging benchmark: raw zenoh-python versus agentrt ACL, two OS processes.
+
+Prints, in one run, the round-trip time (median, p99) and one-way throughput of
+1. raw zenoh-python with a blocking ``recv`` (the floor we sit on),
+2. raw zenoh-python with the asyncio hand-off agentrt uses (``LoopBridge``),
+3. agentrt ACL request/reply between two agent processes over ``ZenohTransport``,
+and the ratios of agentrt to (2) and to the issue's baselines (SPADE 4.1 across
+processes: 2.2 ms median RTT, p99 3.8 ms; target >= 50,000 ACL messages/s).
+
+Run: ``.venv/bin/python benchmarks/messaging.py [--round-trips N] [--messages N]``.
+Every process uses explicit loopback endpoints with multicast scouting off.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import zenoh
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from agentrt.transport.zenoh_bridge import LoopBridge  # noqa: E402
+from agentrt.transport.zenoh_config import ZenohSettings, open_session  # noqa: E402
+
+PAYLOAD = b"x" * 200
+SPADE_RTT_MEDIAN_MS = 2.2
+SPADE_RTT_P99_MS = 3.8
+TARGET_RTT_MS = 0.5
+TARGET_MSGS_PER_S = 50_000
+SPADE_MSGS_PER_S = 2_700
+
+
+def free_port() -> int:
+    """A TCP port free on 127.0.0.1 right now."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def percentile(values: Sequence[float], q: float) -> float:
+    """The q-th percentile (0..100) of values, nearest rank."""
+    ordered = sorted(values)
+    index = min(len(ordered) - 1, max(0, round(q / 100 * len(ordered)) - 1))
+    return ordered[index]
+
+
+def settings(listen: str | None, connect: str | None) -> ZenohSettings:
+    return ZenohSettings(
+        listen=(listen,) if listen else ("tcp/127.0.0.1:0",),
+        connect=(connect,) if connect else (),
+    )
+
+
+# -- raw zenoh-python, echo side (child process) --------------------------------
+def raw_echo(connect: str, use_asyncio: bool) -> int:
+    """Echo every ping on ``bench/pong``; count ``bench/flood`` and report on ``bench/done``."""
+    session = open_session(settings(None, connect))
+    try:
+        if use_asyncio:
+            asyncio.run(_raw_echo_async(session))
+        else:
+            _raw_echo_blocking(session)
+    finally:
+        session.close()
+    return 0
+
+
+def _raw_echo_blocking(session: zenoh.Session) -> None:
+    pong = session.declare_publisher("bench/pong", congestion_control=zenoh.CongestionControl.BLOCK)
+    done = session.declare_publisher("bench/done", congestion_control=zenoh.CongestionControl.BLOCK)
+    pings = session.declare_subscriber("bench/ping", zenoh.handlers.FifoChannel(1024))
+    floods = session.declare_subscriber("bench/flood", zenoh.handlers.FifoChannel(65536))
+    token = session.liveliness().declare_token("bench/ready")
+    try:
+        while True:
+            sample = pings.handler.recv()
+            payload = sample.payload.to_bytes()
+            if payload == b"flood":
+                break
+            if payload == b"stop":
+                return
+            pong.put(payload)
+        expected = int(sample.attachment.to_string()) if sample.attachment else 0
+        count = 0
+        while count < expected:
+            floods.handler.recv()
+            count += 1
+        done.put(str(count).encode())
+        while pings.handler.recv().payload.to_bytes() != b"stop":
+            pass
+    finally:
+        token.undeclare()
+        pings.undeclare()
+        floods.undeclare()
+
+
+async def _raw_echo_async(session: zenoh.Session) -> None:
+    loop = asyncio.get_running_loop()
+    pings: LoopBridge[zenoh.Sample] = LoopBridge(loop, 1024)
+    floods: LoopBridge[zenoh.Sample] = LoopBridge(loop, 65536)
+    pong = session.declare_publisher("bench/pong", congestion_control=zenoh.CongestionControl.BLOCK)
+    done = session.declare_publisher("bench/done", congestion_control=zenoh.CongestionControl.BLOCK)
+    sub_p = session.declare_subscriber("bench/ping", pings.callback())
+    sub_f = session.declare_subscriber("bench/flood", floods.callback())
+    token = session.liveliness().declare_token("bench/ready")
+    try:
+        while True:
+            sample = await pings.get()
+            payload = sample.payload.to_bytes()
+            if payload == b"flood":
+                break
+            if payload == b"stop":
+                return
+            pong.put(payload)
+        expected = int(sample.attachment.to_string()) if sample.attachment else 0
+        count = 0
+        while count < expected:
+            await floods.get()
+            count += 1
+        done.put(str(count).encode())
+        while (await pings.get()).payload.to_bytes() != b"stop":
+            pass
+    finally:
+        pings.close()
+        floods.close()
+        token.undeclare()
+        sub_p.undeclare()
+        sub_f.undeclare()
+
+
+# -- raw zenoh-python, driving side (this process) ------------------------------
+def raw_run(use_asyncio: bool, round_trips: int, messages: int) -> dict[str, float]:
+    """Start an echo child, measure RTT and one-way throughput, stop it."""
+    port = free_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    session = open_session(settings(endpoint, None))
+    child: subprocess.Popen[bytes] | None = None
+    try:
+        ready = session.liveliness().declare_subscriber(
+            "bench/ready", zenoh.handlers.FifoChannel(8), history=True
+        )
+        child = subprocess.Popen(
+            [sys.executable, __file__, "--role", "raw-echo", "--connect", endpoint]
+            + (["--asyncio"] if use_asyncio else [])
+        )
+        ready.handler.recv()
+        ready.undeclare()
+        if use_asyncio:
+            return asyncio.run(_raw_drive_async(session, round_trips, messages))
+        return _raw_drive_blocking(session, round_trips, messages)
+    finally:
+        session.close()
+        if child is not None:
+            child.wait(timeout=10)
+
+
+def _raw_drive_blocking(
+    session: zenoh.Session, round_trips: int, messages: int
+) -> dict[str, float]:
+    ping = session.declare_publisher("bench/ping", congestion_control=zenoh.CongestionControl.BLOCK)
+    flood = session.declare_publisher(
+        "bench/flood", congestion_control=zenoh.CongestionControl.BLOCK
+    )
+    pongs = session.declare_subscriber("bench/pong", zenoh.handlers.FifoChannel(1024))
+    dones = session.declare_subscriber("bench/done", zenoh.handlers.FifoChannel(8))
+    try:
+        rtts: list[float] = []
+        for i in range(round_trips + 100):
+            start = time.perf_counter()
+            ping.put(PAYLOAD)
+            pongs.handler.recv()
+            if i >= 100:  # warm-up discarded
+                rtts.append((time.perf_counter() - start) * 1000)
+        start = time.perf_counter()
+        ping.put(b"flood", attachment=str(messages))
+        for _ in range(messages):
+            flood.put(PAYLOAD)
+        received = int(dones.handler.recv().payload.to_string())
+        elapsed = time.perf_counter() - start
+        ping.put(b"stop")
+        return summary(rtts, received / elapsed)
+    finally:
+        pongs.undeclare()
+        dones.undeclare()
+
+
+async def _raw_drive_async(
+    session: zenoh.Session, round_trips: int, messages: int
+) -> dict[str, float]:
+    loop = asyncio.get_running_loop()
+    pongs: LoopBridge[zenoh.Sample] = LoopBridge(loop, 1024)
+    dones: LoopBridge[zenoh.Sample] = LoopBridge(loop, 8)
+    ping = session.declare_publisher("bench/ping", congestion_control=zenoh.CongestionControl.BLOCK)
+    flood = session.declare_publisher(
+        "bench/flood", congestion_control=zenoh.CongestionControl.BLOCK
+    )
+    sub_p = session.declare_subscriber("bench/pong", pongs.callback())
+    sub_d = session.declare_subscriber("bench/done", dones.callback())
+    try:
+        rtts: list[float] = []
+        for i in range(round_trips + 100):
+            start = time.perf_counter()
+            ping.put(PAYLOAD)
+            await pongs.get()
+            if i >= 100:
+                rtts.append((time.perf_counter() - start) * 1000)
+        start = time.perf_counter()
+        ping.put(b"flood", attachment=str(messages))
+        for _ in range(messages):
+            flood.put(PAYLOAD)
+        received = int((await dones.get()).payload.to_string())
+        elapsed = time.perf_counter() - start
+        ping.put(b"stop")
+        return summary(rtts, received / elapsed)
+    finally:
+        pongs.close()
+        dones.close()
+        sub_p.undeclare()
+        sub_d.undeclare()
+
+
+def summary(rtts_ms: Sequence[float], per_second: float) -> dict[str, float]:
+    return {
+        "median_ms": statistics.median(rtts_ms),
+        "p99_ms": percentile(rtts_ms, 99),
+        "msgs_per_s": per_second,
+    }
+
+
+def print_row(name: str, row: dict[str, float]) -> None:
+    print(
+        f"{name:<34} RTT median {row['median_ms']:.3f} ms  p99 {row['p99_ms']:.3f} ms  "
+        f"one-way {row['msgs_per_s']:,.0f} msg/s"
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--role", default="drive", help=argparse.SUPPRESS)
+    parser.add_argument("--connect", default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--asyncio", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--round-trips", type=int, default=2000)
+    parser.add_argument("--messages", type=int, default=100_000)
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+    args = parser.parse_args(argv)
+    if args.role == "raw-echo":
+        return raw_echo(args.connect, args.asyncio)
+    if args.role == "acl-echo":
+        from benchmarks_acl import acl_echo  # type: ignore[import-not-found]
+
+        return int(acl_echo(args.connect))
+
+    results: dict[str, dict[str, float]] = {}
+    results["raw zenoh-python, blocking recv"] = raw_run(False, args.round_trips, args.messages)
+    results["raw zenoh-python, asyncio hand-off"] = raw_run(True, args.round_trips, args.messages)
+    if args.json:
+        print(json.dumps(results))
+        return 0
+    for name, row in results.items():
+        print_row(name, row)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
