@@ -12,6 +12,10 @@ instead of growing memory or dropping ACL messages. ``close()`` wakes any blocke
 callback, which then drops its item: a closed bridge never blocks zenoh, so
 undeclaring a subscriber (which waits for running callbacks) cannot deadlock.
 
+Two ways to consume: ``await get()`` (a reader task), or a loop-side ``handler``
+given at construction, which the loop calls synchronously for each item as it
+arrives (used to answer queries and to keep views current without a task).
+
 Cost: one ``call_soon_threadsafe`` wakes the loop per burst, not per item; items
 that arrive while a wake-up is pending ride along with it.
 """
@@ -19,6 +23,7 @@ that arrive while a wake-up is pending ride along with it.
 from __future__ import annotations
 
 import asyncio
+import logging
 import threading
 from collections import deque
 from collections.abc import Callable
@@ -28,6 +33,8 @@ from typing import Generic, TypeVar, final
 __all__ = ["BridgeClosedError", "BridgeStatistics", "LoopBridge"]
 
 T = TypeVar("T")
+
+_log = logging.getLogger(__name__)
 
 
 class BridgeClosedError(Exception):
@@ -60,8 +67,20 @@ class LoopBridge(Generic[T]):
     foreign threads call; ``get``/``get_nowait``/``close`` run on the loop.
     """
 
-    def __init__(self, loop: asyncio.AbstractEventLoop, capacity: int) -> None:
+    def __init__(
+        self,
+        loop: asyncio.AbstractEventLoop,
+        capacity: int,
+        handler: Callable[[T], None] | None = None,
+    ) -> None:
         """Create a bridge into ``loop`` holding at most ``capacity`` items.
+
+        Args:
+            loop: the loop that consumes the items.
+            capacity: how many unconsumed items may wait before ``push`` blocks.
+            handler: if given, called on the loop for each item as it arrives
+                (then ``get`` is not used); an exception it raises is logged
+                and the next item is still handled.
 
         Raises:
             ValueError: ``capacity`` is below 1.
@@ -69,6 +88,7 @@ class LoopBridge(Generic[T]):
         if capacity < 1:
             raise ValueError(f"bridge capacity must be at least 1, got {capacity}")
         self._loop = loop
+        self._handler = handler
         self._slots = threading.BoundedSemaphore(capacity)
         self._lock = threading.Lock()
         self._incoming: deque[T] = deque()  # guarded by _lock; filled by zenoh threads
@@ -119,7 +139,20 @@ class LoopBridge(Generic[T]):
             self._ready.extend(self._incoming)
             self._incoming.clear()
             self._wake_pending = False
+        if self._handler is not None:
+            self._run_handler(self._handler)
         self._wake()
+
+    def _run_handler(self, handler: Callable[[T], None]) -> None:
+        while self._ready:
+            item = self._ready.popleft()
+            self._delivered += 1
+            if not self._closed:
+                self._slots.release()
+            try:
+                handler(item)
+            except Exception:
+                _log.exception("bridge handler failed; continuing with the next item")
 
     def _wake(self) -> None:
         waiter = self._waiter

@@ -1,0 +1,90 @@
+"""The bridge hands items from foreign threads to the loop, bounded and in order."""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+
+import pytest
+
+from agentrt.transport.zenoh_bridge import BridgeClosedError, LoopBridge
+
+
+async def test_items_from_a_thread_arrive_in_order() -> None:
+    bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 8)
+    thread = threading.Thread(target=lambda: [bridge.push(i) for i in range(1000)])
+    thread.start()
+    received = [await bridge.get() for _ in range(1000)]
+    await asyncio.to_thread(thread.join)
+    assert received == list(range(1000))
+    stats = bridge.statistics()
+    assert stats.pushed == stats.delivered == 1000
+
+
+async def test_a_full_bridge_blocks_the_pusher_until_the_loop_consumes() -> None:
+    bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 2)
+    third_pushed = threading.Event()
+
+    def pusher() -> None:
+        bridge.push(1)
+        bridge.push(2)
+        bridge.push(3)  # blocks: two items wait unconsumed
+        third_pushed.set()
+
+    thread = threading.Thread(target=pusher)
+    thread.start()
+    assert await bridge.get() == 1  # frees one slot, so the third push can finish
+    await asyncio.to_thread(third_pushed.wait)
+    assert [await bridge.get(), await bridge.get()] == [2, 3]
+    await asyncio.to_thread(thread.join)
+    assert bridge.statistics().blocked == 1
+
+
+async def test_close_releases_a_blocked_pusher_and_drops_its_item() -> None:
+    bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 1)
+    bridge.push(1)
+    thread = threading.Thread(target=bridge.push, args=(2,))
+    thread.start()
+    while bridge.statistics().blocked == 0:
+        await asyncio.sleep(0)  # yield until the pusher has blocked (no timed wait)
+    bridge.close()
+    await asyncio.to_thread(thread.join)
+    assert await bridge.get() == 1
+    with pytest.raises(BridgeClosedError):
+        await bridge.get()
+    assert bridge.statistics().dropped_closed == 1
+
+
+async def test_close_wakes_a_waiting_getter() -> None:
+    bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 1)
+    getter = asyncio.ensure_future(bridge.get())
+    await asyncio.sleep(0)
+    bridge.close()
+    with pytest.raises(BridgeClosedError):
+        await getter
+
+
+async def test_a_handler_consumes_on_the_loop_and_survives_its_own_errors() -> None:
+    loop = asyncio.get_running_loop()
+    seen: list[int] = []
+    done = loop.create_future()
+
+    def handler(item: int) -> None:
+        assert threading.current_thread() is threading.main_thread()
+        if item == 1:
+            raise RuntimeError("bad item")
+        seen.append(item)
+        if item == 3:
+            done.set_result(None)
+
+    bridge: LoopBridge[int] = LoopBridge(loop, 1, handler)
+    thread = threading.Thread(target=lambda: [bridge.push(i) for i in range(4)])
+    thread.start()
+    await done
+    await asyncio.to_thread(thread.join)
+    assert seen == [0, 2, 3]
+
+
+async def test_capacity_must_be_positive() -> None:
+    with pytest.raises(ValueError, match="at least 1"):
+        LoopBridge(asyncio.get_running_loop(), 0)
