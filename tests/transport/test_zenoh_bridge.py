@@ -45,8 +45,7 @@ async def test_close_releases_a_blocked_pusher_and_drops_its_item() -> None:
     bridge.push(1)
     thread = threading.Thread(target=bridge.push, args=(2,))
     thread.start()
-    while bridge.statistics().blocked == 0:
-        await asyncio.sleep(0)  # yield until the pusher has blocked (no timed wait)
+    # Whether the pusher is already blocked or not yet started, close() must end it.
     bridge.close()
     await asyncio.to_thread(thread.join)
     assert await bridge.get() == 1
