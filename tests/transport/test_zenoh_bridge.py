@@ -7,12 +7,18 @@ import threading
 
 import pytest
 
+
 from agentrt.transport.zenoh_bridge import BridgeClosedError, LoopBridge
+
+
+def push_all(bridge: LoopBridge[int], count: int) -> None:
+    for i in range(count):
+        bridge.push(i)
 
 
 async def test_items_from_a_thread_arrive_in_order() -> None:
     bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 8)
-    thread = threading.Thread(target=lambda: [bridge.push(i) for i in range(1000)])
+    thread = threading.Thread(target=push_all, args=(bridge, 1000))
     thread.start()
     received = [await bridge.get() for _ in range(1000)]
     await asyncio.to_thread(thread.join)
@@ -77,7 +83,7 @@ async def test_a_handler_consumes_on_the_loop_and_survives_its_own_errors() -> N
             done.set_result(None)
 
     bridge: LoopBridge[int] = LoopBridge(loop, 1, handler)
-    thread = threading.Thread(target=lambda: [bridge.push(i) for i in range(4)])
+    thread = threading.Thread(target=push_all, args=(bridge, 4))
     thread.start()
     await done
     await asyncio.to_thread(thread.join)
