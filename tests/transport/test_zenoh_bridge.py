@@ -7,7 +7,6 @@ import threading
 
 import pytest
 
-
 from agentrt.transport.zenoh_bridge import BridgeClosedError, LoopBridge
 
 
@@ -29,21 +28,24 @@ async def test_items_from_a_thread_arrive_in_order() -> None:
 
 async def test_a_full_bridge_blocks_the_pusher_until_the_loop_consumes() -> None:
     bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 2)
+    bridge.push(1)
+    bridge.push(2)
     third_pushed = threading.Event()
 
     def pusher() -> None:
-        bridge.push(1)
-        bridge.push(2)
-        bridge.push(3)  # blocks: two items wait unconsumed
+        bridge.push(3)  # no slot is free until the loop consumes
         third_pushed.set()
 
     thread = threading.Thread(target=pusher)
     thread.start()
+    # The loop has not consumed anything, so the third item cannot be in yet,
+    # however far the pusher thread has got.
+    assert bridge.statistics().pushed == 2
+    assert not third_pushed.is_set()
     assert await bridge.get() == 1  # frees one slot, so the third push can finish
     await asyncio.to_thread(third_pushed.wait)
     assert [await bridge.get(), await bridge.get()] == [2, 3]
     await asyncio.to_thread(thread.join)
-    assert bridge.statistics().blocked == 1
 
 
 async def test_close_releases_a_blocked_pusher_and_drops_its_item() -> None:
