@@ -143,6 +143,16 @@ class LoopBridge(Generic[T]):
             self._run_handler(self._handler)
         self._wake()
 
+    def set_handler(self, handler: Callable[[T], None]) -> None:
+        """Switch to handler mode: call ``handler`` on the loop for each item.
+
+        Items queued before the switch are handed to ``handler`` at once, in order.
+        Must be called on the loop.
+        """
+        self._handler = handler
+        self._transfer_now()
+        self._run_handler(handler)
+
     def _run_handler(self, handler: Callable[[T], None]) -> None:
         while self._ready:
             item = self._ready.popleft()

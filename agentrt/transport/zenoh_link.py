@@ -110,6 +110,13 @@ class SampleStream:
         """The next sample if one is queued, else ``None``."""
         return self._bridge.get_nowait()
 
+    def set_handler(self, handler: Callable[[RawSample], None]) -> None:
+        """From now on, call ``handler`` on the loop for each sample (queued ones first).
+
+        After this, ``get`` is not used: the handler consumes every sample.
+        """
+        self._bridge.set_handler(handler)
+
     def aclose_nowait(self) -> None:
         """Close the stream and undeclare its subscriber (idempotent)."""
         if not self._bridge.closed:
@@ -129,11 +136,16 @@ class HostedAgent:
     queryables answer with ``describe()`` and the last :meth:`set_registrations`.
     """
 
-    def __init__(self, link: ZenohLink, name: str, inbox: SampleStream) -> None:
+    def __init__(
+        self, link: ZenohLink, name: str, inbox: SampleStream, describe: Callable[[], bytes]
+    ) -> None:
         self.name = name
         self.inbox = inbox
-        self._link = link
+        self.describe = describe
+        """Returns the AMS description; replace it when the description changes."""
         self.registrations: bytes = b"[]"
+        """The DF payload the queryable answers with; set with :meth:`set_registrations`."""
+        self._link = link
 
     def set_registrations(self, payload: bytes) -> None:
         """Publish new DF registrations: answer queries with them and announce them."""
@@ -312,9 +324,9 @@ class ZenohLink:
                 f"agent {name!r} is already live on platform {self.keys.platform!r}"
             )
         inbox = self.subscribe(self.keys.inbox(name))
-        agent = HostedAgent(self, name, inbox)
+        agent = HostedAgent(self, name, inbox, describe)
         declared: list[_Undeclarable] = [
-            self._queryable(self.keys.ams(name), describe),
+            self._queryable(self.keys.ams(name), lambda: agent.describe()),
             self._queryable(self.keys.df(name), lambda: agent.registrations),
             self._session.liveliness().declare_token(self.keys.alive(name)),
         ]
@@ -389,6 +401,13 @@ class PresenceStream:
         """The next join or leave, waiting for it."""
         sample = await self._stream.get()
         return Presence(self._keys.agent_of(sample.key), joined=not sample.deleted)
+
+    def set_handler(self, handler: Callable[[Presence], None]) -> None:
+        """From now on, call ``handler`` on the loop for each event (queued ones first)."""
+        keys = self._keys
+        self._stream.set_handler(
+            lambda sample: handler(Presence(keys.agent_of(sample.key), joined=not sample.deleted))
+        )
 
     async def aclose(self) -> None:
         """Stop watching (idempotent)."""

@@ -1,0 +1,276 @@
+"""The boot supervisor: start agent processes, wait until they are live, restart, stop.
+
+The supervisor owns the child processes of one ``agentrt boot`` and nothing else:
+it starts them with :func:`asyncio.create_subprocess_exec` (never ``fork`` after
+zenoh is open: a forked child's session hangs), learns that their agents are live
+from the platform's liveliness tokens (the AMS), applies each process's restart
+policy when it ends, and on stop terminates every child (SIGTERM, then SIGKILL
+after a grace period), so no process outlives the boot.
+
+Children get a pipe on stdin that they never write to; when it reaches EOF the
+boot is gone (even after SIGKILL), and they shut down by themselves.
+
+This is the only module of agentrt that calls ``asyncio.create_task``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import signal
+import time
+from collections.abc import Callable, Coroutine, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Final, final
+
+from agentrt.boot.config import RestartPolicy
+from agentrt.transport.zenoh_bridge import BridgeClosedError
+from agentrt.transport.zenoh_link import Presence, PresenceStream, ZenohLink
+
+__all__ = ["ProcessSpec", "Supervisor"]
+
+_log = logging.getLogger(__name__)
+
+STOP_GRACE_S: Final = 5.0
+"""How long a child has to exit after SIGTERM before it is killed."""
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class ProcessSpec:
+    """One OS process the supervisor runs.
+
+    Attributes:
+        key: the process's name (its group name, or its only agent's name).
+        argv: the command line.
+        agents: names of the agents it hosts; it is live when all are in the AMS.
+        restart: what to do when it ends.
+        max_restarts: with ``ON_FAILURE``, how many restarts before giving up.
+    """
+
+    key: str
+    argv: tuple[str, ...]
+    agents: tuple[str, ...]
+    restart: RestartPolicy = RestartPolicy.NEVER
+    max_restarts: int = 0
+
+
+@dataclass(slots=True)
+class _Child:
+    spec: ProcessSpec
+    process: asyncio.subprocess.Process
+    restarts: int = 0
+    running: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class _Exited:
+    key: str
+    returncode: int
+
+
+@final
+class Supervisor:
+    """Runs a set of processes on one platform until stopped (see the module docstring).
+
+    Invariant: every process it started has ended when :meth:`run` returns.
+    """
+
+    def __init__(
+        self,
+        link: ZenohLink,
+        *,
+        env: Mapping[str, str] | None = None,
+        say: Callable[[str], None] = print,
+    ) -> None:
+        """Supervise on ``link``'s platform.
+
+        Args:
+            link: the boot's own zenoh link, used to watch the AMS.
+            env: the children's environment (default: inherited).
+            say: where progress lines go (one line per event).
+        """
+        self._link = link
+        self._env = dict(env) if env is not None else None
+        self._say = say
+        self._children: dict[str, _Child] = {}
+        self._events: asyncio.Queue[_Exited | Presence] = asyncio.Queue()
+        self._live: set[str] = set()
+        self._tasks: set[asyncio.Task[None]] = set()
+
+    async def run(
+        self,
+        specs: Sequence[ProcessSpec],
+        stop: asyncio.Event,
+        *,
+        duration: float | None = None,
+        world: ProcessSpec | None = None,
+    ) -> int:
+        """Start ``world`` (if any), then ``specs``; supervise until the run ends.
+
+        The run ends when ``stop`` is set or ``duration`` seconds passed (exit code
+        0), when ``world`` exits (its exit code), or when every process ended and
+        none is restarted (0 if all exited 0, else 1).
+
+        Returns:
+            The exit code for ``agentrt boot``.
+        """
+        presence = self._link.watch_presence()
+        self._spawn(self._pump_presence(presence))
+        try:
+            return await self._run(specs, stop, duration, world)
+        finally:
+            await self._stop_all()
+            await presence.aclose()
+            for task in self._tasks:
+                task.cancel()
+            await asyncio.gather(*self._tasks, return_exceptions=True)
+
+    async def _run(
+        self,
+        specs: Sequence[ProcessSpec],
+        stop: asyncio.Event,
+        duration: float | None,
+        world: ProcessSpec | None,
+    ) -> int:
+        deadline = None if duration is None else time.monotonic() + duration
+        stopped = self._spawn_waiter(stop)
+        if world is not None:
+            await self._start(world)
+            code = await self._await_live(world.agents, stopped, deadline)
+            if code is not None:
+                return code
+            self._say(f"world live on platform {self._link.keys.platform!r}")
+        started = time.monotonic()
+        for spec in specs:
+            await self._start(spec)
+        names = tuple(name for spec in specs for name in spec.agents)
+        code = await self._await_live(names, stopped, deadline)
+        if code is not None:
+            return code
+        self._say(
+            f"all {len(names)} agents live in the AMS of platform {self._link.keys.platform!r} "
+            f"({time.monotonic() - started:.2f} s)"
+        )
+        while True:
+            event = await self._next_event(stopped, deadline)
+            if event is None:
+                return 0
+            code = await self._handle(event, world)
+            if code is not None:
+                return code
+
+    async def _await_live(
+        self, names: Sequence[str], stopped: asyncio.Future[None], deadline: float | None
+    ) -> int | None:
+        """Wait until all ``names`` are live; an exit code if the run ended meanwhile."""
+        while not set(names) <= self._live:
+            event = await self._next_event(stopped, deadline)
+            if event is None:
+                return 0
+            if isinstance(event, _Exited):
+                code = await self._handle(event, None)
+                if code is not None:
+                    return code
+                child = self._children[event.key]
+                if not child.running:
+                    self._say(f"process {event.key!r} ended before its agents were live")
+                    return event.returncode or 1
+        return None
+
+    async def _next_event(
+        self, stopped: asyncio.Future[None], deadline: float | None
+    ) -> _Exited | Presence | None:
+        """The next event, or ``None`` when the run was stopped or its duration is over."""
+        getter = asyncio.ensure_future(self._events.get())
+        timeout = None if deadline is None else max(0.0, deadline - time.monotonic())
+        waited: list[asyncio.Future[object]] = [getter, stopped]  # type: ignore[list-item]
+        done, _ = await asyncio.wait(waited, timeout=timeout, return_when=asyncio.FIRST_COMPLETED)
+        if getter in done:
+            return getter.result()
+        getter.cancel()
+        return None
+
+    async def _handle(self, event: _Exited | Presence, world: ProcessSpec | None) -> int | None:
+        """Apply one event; an exit code if it ends the run."""
+        if isinstance(event, Presence):
+            return None
+        child = self._children[event.key]
+        child.running = False
+        if world is not None and event.key == world.key:
+            self._say(f"world exited with code {event.returncode}")
+            return event.returncode
+        self._say(f"process {event.key!r} exited with code {event.returncode}")
+        spec = child.spec
+        if (
+            spec.restart is RestartPolicy.ON_FAILURE
+            and event.returncode != 0
+            and child.restarts < spec.max_restarts
+        ):
+            restarts = child.restarts + 1
+            self._say(f"restarting {event.key!r} ({restarts} of {spec.max_restarts})")
+            await self._start(spec)
+            self._children[event.key].restarts = restarts
+            return None
+        if not any(c.running for c in self._children.values()):
+            failed = any(c.process.returncode for c in self._children.values())
+            return 1 if failed else 0
+        return None
+
+    async def _start(self, spec: ProcessSpec) -> None:
+        process = await asyncio.create_subprocess_exec(
+            *spec.argv, stdin=asyncio.subprocess.PIPE, env=self._env, start_new_session=True
+        )
+        self._children[spec.key] = _Child(spec, process)
+        self._spawn(self._watch(spec.key, process))
+
+    async def _watch(self, key: str, process: asyncio.subprocess.Process) -> None:
+        returncode = await process.wait()
+        await self._events.put(_Exited(key, returncode))
+
+    async def _pump_presence(self, presence: PresenceStream) -> None:
+        with contextlib.suppress(BridgeClosedError):
+            while True:
+                event = await presence.get()
+                if event.joined:
+                    self._live.add(event.agent)
+                else:
+                    self._live.discard(event.agent)
+                await self._events.put(event)
+
+    def _spawn_waiter(self, stop: asyncio.Event) -> asyncio.Future[None]:
+        future: asyncio.Future[None] = asyncio.get_running_loop().create_future()
+
+        async def wait() -> None:
+            await stop.wait()
+            if not future.done():
+                future.set_result(None)
+
+        self._spawn(wait())
+        return future
+
+    def _spawn(self, coro: Coroutine[object, object, None]) -> None:
+        task = asyncio.create_task(coro)
+        self._tasks.add(task)
+        task.add_done_callback(self._tasks.discard)
+
+    async def _stop_all(self) -> None:
+        """SIGTERM every running child, wait, SIGKILL the ones still there."""
+        running = [c.process for c in self._children.values() if c.process.returncode is None]
+        for process in running:
+            with contextlib.suppress(ProcessLookupError):
+                process.send_signal(signal.SIGTERM)
+        if not running:
+            return
+        waits = [asyncio.ensure_future(p.wait()) for p in running]
+        _, pending = await asyncio.wait(waits, timeout=STOP_GRACE_S)
+        for process in running:
+            if process.returncode is None:
+                _log.warning("process %s ignored SIGTERM; killing it", process.pid)
+                with contextlib.suppress(ProcessLookupError):
+                    process.kill()
+        await asyncio.gather(*(p.wait() for p in running))
+        for process in running:
+            if process.stdin is not None:
+                process.stdin.close()
