@@ -175,7 +175,7 @@ class ZenohTransport:
                         "ZenohTransport: no platform given and no agent to take it from"
                     )
                 link = await ZenohLink.open(self._settings, chosen)
-                if self._state is TransportState.CLOSED:
+                if self._is_closed():  # aclose() ran while the session was opening
                     link.close()
                     raise TransportClosedError("the zenoh transport is closed")
                 try:
@@ -187,6 +187,9 @@ class ZenohTransport:
                 self._link = link
                 self._state = TransportState.OPEN
         return await self._get_link(platform)
+
+    def _is_closed(self) -> bool:
+        return self._state is TransportState.CLOSED
 
     def _keys_of(self, platform: str) -> PlatformKeys:
         keys = self._keys.get(platform)
