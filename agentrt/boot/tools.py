@@ -53,7 +53,7 @@ async def ps(settings: ZenohSettings, platform: str, write: Write, fmt: OutputFo
                 rows.append(decode_entry(reply.payload))
             except DirectoryDecodeError as error:
                 _log.warning("ignoring a bad AMS reply from %s: %s", reply.key, error)
-        rows.sort(key=lambda row: str(row[0].aid))
+        rows.sort(key=lambda row: row[0].aid.name)
         if fmt == "json":
             for entry, pid in rows:
                 write(json.dumps(_entry_json(entry, pid)))
@@ -191,7 +191,7 @@ async def sniff(
                 break
             sample = getter.result()
             seen += 1
-            kind = sample.key.split("/")[2]
+            kind = ":".join(sample.key.split("/")[2:4])
             try:
                 write(_line(codec.loads(sample.payload), kind, fmt))
             except ACLDecodeError as error:
@@ -214,7 +214,7 @@ def _line(msg: ACLMessage, kind: str, fmt: OutputFormat) -> str:
     if content is not None and len(content) > 60:
         content = content[:57] + "..."
     conv = f" [{msg.conversation_id}]" if msg.conversation_id else ""
-    return f"{stamp} {kind:<6} {sender} -> {receivers} {msg.performative.value}{conv} {content}"
+    return f"{stamp} {kind:<16} {sender} -> {receivers} {msg.performative.value}{conv} {content}"
 
 
 def _garbage(sample: RawSample, error: ACLDecodeError, fmt: OutputFormat) -> str:

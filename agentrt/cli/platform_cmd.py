@@ -85,7 +85,12 @@ def _zenoh_options(parser: argparse.ArgumentParser, *, default_connect: bool = T
         help=f"peer or router to join (default {DEFAULT_ENDPOINT})" if default_connect else None,
     )
     parser.add_argument("--listen", action="append", default=[], metavar="ENDPOINT")
-    parser.add_argument("--mode", choices=("peer", "client"), default="peer")
+    parser.add_argument(
+        "--mode",
+        choices=("peer", "client"),
+        default="client" if default_connect else "peer",
+        help="zenoh mode (tools default to client: the peer they connect to routes for them)",
+    )
     parser.add_argument("--user", default=None, help=f"usrpwd user; password in ${PASSWORD_ENV}")
     parser.add_argument("--scouting", action="store_true", help="enable multicast scouting")
     parser.set_defaults(default_connect=default_connect)

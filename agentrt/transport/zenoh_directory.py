@@ -22,6 +22,7 @@ both succeed (each checks the tokens before declaring its own).
 
 from __future__ import annotations
 
+import asyncio
 import json
 import logging
 import os
@@ -51,6 +52,12 @@ DIRECTORY_VERSION: Final = 1
 """The ``"v"`` written in every AMS entry and DF registration payload."""
 
 _EMPTY: Final[Mapping[str, str]] = {}
+
+SETTLE_QUIET_S: Final = 0.05
+"""A fresh session has settled when no liveliness token arrived for this long."""
+
+SETTLE_MAX_S: Final = 0.5
+"""The longest a fresh session waits to settle (when agents keep joining)."""
 
 
 class DirectoryDecodeError(ValueError):
@@ -174,12 +181,31 @@ class ZenohWhitePages:
         self._live: set[str] = set()
         self._subscribers: list[Subscription[AMSEvent]] = []
         self.on_leave: Callable[[str], None] = lambda name: None
+        self._activity = asyncio.Event()
 
     # views, fed by the transport once the link is open
     async def start(self, link: ZenohLink) -> None:
-        """Start watching: liveliness and announcements first, then one snapshot."""
+        """Start watching: liveliness and announcements, settle, then one snapshot.
+
+        Settling: a peer that has just opened its session learns the existing
+        declarations of the platform from its neighbours within a few
+        milliseconds, and until then zenoh routes none of its queries or puts to
+        them. The current liveliness tokens arrive as a burst of join events, so
+        the start waits until :data:`SETTLE_QUIET_S` passes without one (at most
+        :data:`SETTLE_MAX_S`). Clients route everything through their router and
+        need no settling, but it does them no harm.
+        """
+        loop = asyncio.get_running_loop()
         link.watch_presence().set_handler(self._on_presence)
         link.subscribe(link.keys.all("ams")).set_handler(self._on_announce)
+        deadline = loop.time() + SETTLE_MAX_S
+        while (remaining := deadline - loop.time()) > 0:
+            self._activity.clear()
+            try:
+                async with asyncio.timeout(min(SETTLE_QUIET_S, remaining)):
+                    await self._activity.wait()
+            except TimeoutError:
+                break
         for reply in await link.query(link.keys.all("ams")):
             entry = self._decode(reply)
             if entry is not None:
@@ -195,6 +221,7 @@ class ZenohWhitePages:
         return None if held is None else held[0]
 
     def _on_presence(self, event: Presence) -> None:
+        self._activity.set()
         if event.joined:
             self._live.add(event.agent)
             return

@@ -143,8 +143,8 @@ class HostedAgent:
         self.inbox = inbox
         self.describe = describe
         """Returns the AMS description; replace it when the description changes."""
-        self.registrations: bytes = b"[]"
-        """The DF payload the queryable answers with; set with :meth:`set_registrations`."""
+        self.registrations: bytes = b""
+        """The DF payload the queryable answers with (none while empty)."""
         self._link = link
 
     def set_registrations(self, payload: bytes) -> None:
@@ -309,6 +309,9 @@ class ZenohLink:
     async def host(self, name: str, describe: Callable[[], bytes]) -> HostedAgent:
         """Declare ``name``'s inbox, liveliness token and AMS/DF queryables.
 
+        The queryables answer with the current ``describe()`` and
+        :attr:`HostedAgent.registrations`; an empty payload is no answer.
+
         Args:
             name: the agent's name; must be one key chunk.
             describe: returns the agent's AMS description at query time.
@@ -350,7 +353,9 @@ class ZenohLink:
     def _queryable(self, key: str, answer: Callable[[], bytes]) -> _Undeclarable:
         def on_query(query: zenoh.Query) -> None:
             try:
-                query.reply(key, answer())
+                payload = answer()
+                if payload:
+                    query.reply(key, payload)
             finally:
                 query.drop()
 
