@@ -101,8 +101,11 @@ async def run_agents(
     stop = stop_requested(watch_stdin=watch_stdin)
     try:
         agents = [_construct(launch) for launch in launches]
-    except (AgentLoadError, TypeError, ValueError) as error:
+    except AgentLoadError as error:
         _report(f"agentrt agent: {error}")
+        return 1
+    except Exception as error:  # the agent's own constructor failed
+        _report(f"agentrt agent: constructing the agents failed: {type(error).__name__}: {error}")
         return 1
     transport = ZenohTransport(settings=settings, platform=platform, radio=radio)
     name = f"{socket.gethostname()}-{os.getpid()}"

@@ -7,6 +7,9 @@ by messages, never by files or timing.
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 from agentrt import ACLMessage, Agent, CyclicBehaviour, OneShotBehaviour, Performative, Service
 from agentrt.acl import AID
 
@@ -111,3 +114,40 @@ class InitiatorAgent(Agent):
 
     async def setup(self) -> None:
         self.add_behaviour(Contract())
+
+
+class FlakyAgent(EchoAgent):
+    """Fails its first construction (creating ``marker``), echoes from the second on.
+
+    Failing before the container starts it means the first process never
+    appears in the AMS, so the boot's restart is the only way it becomes live.
+    """
+
+    def __init__(self, name: str, *, marker: str) -> None:
+        path = Path(marker)
+        if not path.exists():
+            path.write_text("failed once")
+            raise RuntimeError("flaky agent fails its first start")
+        super().__init__(name, marker=marker)
+
+
+class WorldStandIn(Agent):
+    """Stands in for ``agentrt world`` in supervisor tests: ends the run with ``code``.
+
+    It waits (through AMS events) until ``agent`` is live, then stops its
+    process with exit code ``code``, as a world does when its scenario's goal is met.
+    """
+
+    async def setup(self) -> None:
+        self.add_behaviour(_EndWhenLive())
+
+
+class _EndWhenLive(OneShotBehaviour):
+    async def run(self) -> None:
+        wanted = str(self.agent.arguments["agent"])
+        async with await self.agent.ams.subscribe() as events:
+            if not any(e.aid.name == wanted for e in await self.agent.ams.search()):
+                async for event in events:
+                    if event.entry.aid.name == wanted:
+                        break
+        os._exit(int(str(self.agent.arguments["code"])))

@@ -1,0 +1,221 @@
+"""``agentrt boot`` with real processes: start, live in the AMS, restart, stop cleanly."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from agentrt.boot.config import load_boot_config
+from agentrt.boot.run import process_specs
+from agentrt.boot.supervisor import ProcessSpec, Supervisor
+from agentrt.transport.zenoh_config import ZenohSettings
+from agentrt.transport.zenoh_link import ZenohLink
+
+from .conftest import PLATFORM, Processes, free_endpoint, run_cli
+
+pytestmark = pytest.mark.integration
+
+BOOT = """
+[platform]
+name = "{platform}"
+listen = ["{endpoint}"]
+
+[[agents]]
+name = "solo"
+class = "itagents:EchoAgent"
+args = {{ greeting = "solo " }}
+
+[[agents]]
+name = "twin-a"
+class = "itagents:EchoAgent"
+process = "twins"
+
+[[agents]]
+name = "twin-b"
+class = "itagents:EchoAgent"
+process = "twins"
+
+[[agents]]
+name = "flaky"
+class = "itagents:FlakyAgent"
+args = {{ marker = "{marker}" }}
+restart = "on-failure"
+max_restarts = 2
+"""
+
+
+def start_boot(folder: Path, *args: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "agentrt.cli", "boot", *args],
+        cwd=folder,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+async def read_until(boot: subprocess.Popen[str], prefix: str) -> list[str]:
+    """Read boot's stdout lines until one starts with ``prefix`` (or boot ends)."""
+    assert boot.stdout is not None
+    lines: list[str] = []
+    while True:
+        line = await asyncio.to_thread(boot.stdout.readline)
+        if not line:
+            raise AssertionError(f"boot ended before {prefix!r}: {lines}")
+        lines.append(line.rstrip("\n"))
+        if line.startswith(prefix):
+            return lines
+
+
+def gone(pid: int) -> bool:
+    return not Path(f"/proc/{pid}").exists()
+
+
+async def test_boot_starts_restarts_and_stops_on_sigterm_leaving_no_process(
+    processes: Processes,
+) -> None:
+    endpoint = free_endpoint()
+    marker = processes.folder / "flaky.marker"
+    toml = processes.folder / "boot.toml"
+    toml.write_text(BOOT.format(platform=PLATFORM, endpoint=endpoint, marker=marker))
+    boot = start_boot(processes.folder, "--agents", str(toml))
+    try:
+        lines = await read_until(boot, "all 4 agents live")
+        assert "restarting 'flaky' (1 of 2)" in lines
+        ps = await run_cli(
+            processes.folder,
+            ["ps", "--format", "json", "--platform", PLATFORM, "--connect", endpoint],
+        )
+        rows = {
+            json.loads(line)["aid"].split("@")[0]: json.loads(line)
+            for line in ps.stdout.splitlines()
+        }
+        assert set(rows) == {"solo", "twin-a", "twin-b", "flaky"}
+        assert rows["twin-a"]["pid"] == rows["twin-b"]["pid"]
+        pids = {row["pid"] for row in rows.values()}
+        assert len(pids) == 3 and boot.pid not in pids
+
+        reply = await run_cli(
+            processes.folder,
+            [
+                "send",
+                "--to",
+                "solo",
+                "--content",
+                "hi",
+                "--wait-reply",
+                "10",
+                "--platform",
+                PLATFORM,
+                "--connect",
+                endpoint,
+            ],
+        )
+        assert reply.returncode == 0 and "solo hi" in reply.stdout
+
+        boot.send_signal(signal.SIGTERM)
+        code = await asyncio.to_thread(boot.wait, 30)
+        assert code == 0
+        assert all(gone(pid) for pid in pids)
+    finally:
+        if boot.poll() is None:
+            boot.kill()
+            boot.wait()
+        assert boot.stdout is not None and boot.stderr is not None
+        boot.stdout.close()
+        boot.stderr.close()
+
+
+async def test_boot_duration_ends_the_run_with_exit_code_0(processes: Processes) -> None:
+    toml = processes.folder / "short.toml"
+    toml.write_text(
+        f'[platform]\nname = "{PLATFORM}"\nlisten = ["{free_endpoint()}"]\n'
+        '[[agents]]\nname = "a"\nclass = "itagents:EchoAgent"\n'
+    )
+    boot = start_boot(processes.folder, "--agents", str(toml), "--duration", "0.5")
+    out, _ = await asyncio.to_thread(boot.communicate, None, 60)
+    assert boot.returncode == 0
+    assert "all 1 agents live" in out
+
+
+async def test_a_bad_boot_file_exits_2_naming_file_key_and_reason(processes: Processes) -> None:
+    toml = processes.folder / "bad.toml"
+    toml.write_text('[platform]\nname = "x"\n[[agents]]\nname = "a"\nclass = "no-colon"\n')
+    boot = start_boot(processes.folder, "--agents", str(toml))
+    out, _ = await asyncio.to_thread(boot.communicate, None, 60)
+    assert boot.returncode == 2
+    assert f"{toml}: agents[0].class: Value error, expected MODULE:CLASS" in out
+
+
+def test_a_world_table_starts_the_world_first_and_agents_with_radio(tmp_path: Path) -> None:
+    toml = tmp_path / "w.toml"
+    toml.write_text(
+        '[platform]\nname = "w"\n[world]\nscenario = "w.world.toml"\nspeed = 2.0\n'
+        '[[agents]]\nname = "a"\nclass = "m:A"\n'
+    )
+    specs, world = process_specs(load_boot_config(toml), ("tcp/0.0.0.0:7447",))
+    assert world is not None
+    assert world.argv[1:] == (
+        "-m",
+        "agentrt.cli",
+        "world",
+        "--scenario",
+        str(tmp_path.resolve() / "w.world.toml"),
+        "--speed",
+        "2.0",
+        "--platform",
+        "w",
+        "--connect",
+        "tcp/127.0.0.1:7447",
+    )
+    assert world.agents == ("world",)
+    [agent] = specs
+    assert "--radio" in agent.argv
+    assert agent.argv[agent.argv.index("--listen") + 1] == "tcp/0.0.0.0:0"
+
+
+async def test_the_run_ends_with_the_worlds_exit_code(processes: Processes) -> None:
+    endpoint = free_endpoint()
+    link = await ZenohLink.open(ZenohSettings(listen=(endpoint,)), PLATFORM)
+    base = [
+        sys.executable,
+        "-m",
+        "agentrt.cli",
+        "agent",
+        "--path",
+        str(processes.folder),
+        "--platform",
+        PLATFORM,
+        "--connect",
+        endpoint,
+        "--listen",
+        "tcp/127.0.0.1:0",
+    ]
+    world = ProcessSpec(
+        "world",
+        (
+            *base,
+            "--class",
+            "itagents:WorldStandIn",
+            "--name",
+            "world",
+            "--args",
+            '{"agent": "a", "code": 3}',
+        ),
+        ("world",),
+    )
+    agent = ProcessSpec("a", (*base, "--class", "itagents:EchoAgent", "--name", "a"), ("a",))
+    said: list[str] = []
+    try:
+        code = await Supervisor(link, say=said.append).run([agent], asyncio.Event(), world=world)
+    finally:
+        link.close()
+    assert code == 3
+    assert said[0] == f"world live on platform {PLATFORM!r}"
+    assert said[-1] == "world exited with code 3"
