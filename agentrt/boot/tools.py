@@ -28,7 +28,7 @@ from agentrt.acl.performative import Performative
 from agentrt.boot.stopping import stop_requested
 from agentrt.state import AgentState
 from agentrt.transport.base import undeliverable
-from agentrt.transport.directory import AMSEntry
+from agentrt.transport.directory import AMSEntry, AMSEventKind
 from agentrt.transport.zenoh_config import ZenohSettings, open_session
 from agentrt.transport.zenoh_directory import DirectoryDecodeError, decode_entry
 from agentrt.transport.zenoh_link import RawSample, ZenohLink
@@ -121,9 +121,12 @@ async def send(
     performative: Performative,
     content: str,
     wait_reply: float | None = None,
+    wait_live: float | None = None,
 ) -> int:
     """Send one message from a temporary agent ``cli-<pid>``; optionally wait for a reply.
 
+    With ``wait_live``, first wait up to that many seconds for every receiver to
+    be live in the AMS (for scripts that start agents and message them at once).
     Returns 0 when sent (and, with ``wait_reply``, answered), 1 when a receiver
     does not exist or no reply came in time.
     """
@@ -133,6 +136,13 @@ async def send(
     try:
         await transport.ams.register(AMSEntry(me, AgentState.ACTIVE, f"agentrt-send-{os.getpid()}"))
         await transport.bind(me, replies.put_nowait)
+        if wait_live is not None:
+            try:
+                async with asyncio.timeout(wait_live):
+                    await _wait_live(transport, set(to))
+            except TimeoutError:
+                write(f"not live within {wait_live} s: {', '.join(sorted(to))}")
+                return 1
         tag = uuid.uuid4().hex
         msg = ACLMessage(
             performative,
@@ -200,6 +210,18 @@ async def sniff(
         return 0
     finally:
         link.close()
+
+
+async def _wait_live(transport: ZenohTransport, names: set[str]) -> None:
+    async with await transport.ams.subscribe() as events:
+        pending = names - {e.aid.name for e in await transport.ams.search()}
+        async for event in events:
+            if not pending:
+                break
+            if event.kind is AMSEventKind.JOINED:
+                pending.discard(event.entry.aid.name)
+            if not pending:
+                break
 
 
 def _line(msg: ACLMessage, kind: str, fmt: OutputFormat) -> str:

@@ -66,6 +66,13 @@ def register(commands: Commands) -> None:
     send.add_argument("--performative", type=Performative, default=Performative.REQUEST)
     send.add_argument("--content", default="")
     send.add_argument("--wait-reply", type=float, default=None, metavar="SECONDS")
+    send.add_argument(
+        "--wait-live",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="first wait this long at most for every receiver to be live",
+    )
     _zenoh_options(send)
     _format_option(send)
 
@@ -167,6 +174,7 @@ def _send(args: argparse.Namespace) -> int:
             performative=args.performative,
             content=args.content,
             wait_reply=args.wait_reply,
+            wait_live=args.wait_live,
         )
     )
 
