@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
 import socket
 import statistics
 import subprocess
@@ -28,8 +29,18 @@ import zenoh
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from agentrt import (  # noqa: E402
+    AID,
+    ACLMessage,
+    Agent,
+    Container,
+    CyclicBehaviour,
+    OneShotBehaviour,
+    Performative,
+)
 from agentrt.transport.zenoh_bridge import LoopBridge  # noqa: E402
 from agentrt.transport.zenoh_config import ZenohSettings, open_session  # noqa: E402
+from agentrt.transport.zenoh_transport import ZenohTransport  # noqa: E402
 
 PAYLOAD = b"x" * 200
 SPADE_RTT_MEDIAN_MS = 2.2
@@ -148,7 +159,7 @@ def raw_run(use_asyncio: bool, round_trips: int, messages: int) -> dict[str, flo
         ready = session.liveliness().declare_subscriber(
             "bench/ready", zenoh.handlers.FifoChannel(8), history=True
         )
-        child = subprocess.Popen(
+        child = subprocess.Popen(  # noqa: ASYNC220 (the benchmark starts one child)
             [sys.executable, __file__, "--role", "raw-echo", "--connect", endpoint]
             + (["--asyncio"] if use_asyncio else [])
         )
@@ -255,19 +266,185 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.role == "raw-echo":
         return raw_echo(args.connect, args.asyncio)
     if args.role == "acl-echo":
-        from benchmarks_acl import acl_echo  # type: ignore[import-not-found]
+        profile = os.environ.get("AGENTRT_BENCH_PROFILE")  # a file: profile the echo side
+        if profile:
+            import cProfile
 
-        return int(acl_echo(args.connect))
+            with cProfile.Profile() as profiler:
+                code = asyncio.run(acl_echo(args.connect, args.messages))
+            profiler.dump_stats(profile)
+            return code
+        return asyncio.run(acl_echo(args.connect, args.messages))
 
     results: dict[str, dict[str, float]] = {}
     results["raw zenoh-python, blocking recv"] = raw_run(False, args.round_trips, args.messages)
     results["raw zenoh-python, asyncio hand-off"] = raw_run(True, args.round_trips, args.messages)
+    results["agentrt ACL, two agent processes"] = asyncio.run(
+        acl_run(args.round_trips, args.messages)
+    )
     if args.json:
         print(json.dumps(results))
         return 0
     for name, row in results.items():
         print_row(name, row)
+    report_ratios(results)
     return 0
+
+
+def report_ratios(results: dict[str, dict[str, float]]) -> None:
+    raw = results["raw zenoh-python, asyncio hand-off"]
+    acl = results["agentrt ACL, two agent processes"]
+    median, p99, rate = acl["median_ms"], acl["p99_ms"], acl["msgs_per_s"]
+    print()
+    print(
+        f"agentrt RTT median / raw zenoh (same asyncio hand-off): {median / raw['median_ms']:.2f}x"
+        " (target <= 1.5x)"
+    )
+    print(
+        f"agentrt RTT median / target 0.5 ms: {median / TARGET_RTT_MS:.2f}"
+        f"  ({'met' if median < TARGET_RTT_MS else 'NOT met'})"
+    )
+    print(
+        f"agentrt RTT vs SPADE 4.1 (2.2 ms median, 3.8 ms p99): "
+        f"{SPADE_RTT_MEDIAN_MS / median:.1f}x faster median, {SPADE_RTT_P99_MS / p99:.1f}x p99"
+    )
+    print(
+        f"agentrt one-way / target 50,000 msg/s: {rate / TARGET_MSGS_PER_S:.2f}"
+        f"  ({'met' if rate >= TARGET_MSGS_PER_S else 'NOT met'});"
+        f" / raw zenoh asyncio: {rate / raw['msgs_per_s']:.2f}; vs SPADE ~2,700 msg/s:"
+        f" {rate / SPADE_MSGS_PER_S:.0f}x"
+    )
+
+
+# -- agentrt ACL between two agent processes ---------------------------------------
+class BenchEcho(CyclicBehaviour):
+    """Replies INFORM to every REQUEST; counts INFORMs and says "done" after ``expect``."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.count = 0
+        self.expect = 0
+
+    async def run(self) -> None:
+        msg = await self.receive()
+        if msg is None:
+            return
+        if msg.performative is Performative.REQUEST:
+            await self.send(msg.create_reply(Performative.INFORM, msg.content))
+        elif msg.performative is Performative.QUERY_IF:  # start of a flood: its size
+            self.expect, self.count = int(str(msg.content)), 0
+        elif msg.performative is Performative.INFORM:
+            self.count += 1
+            if self.count == self.expect:
+                await self.send(msg.create_reply(Performative.CONFIRM, str(self.count)))
+
+
+class EchoAgent(Agent):
+    async def setup(self) -> None:
+        self.add_behaviour(BenchEcho())
+
+
+async def acl_echo(connect: str, max_flood: int) -> int:
+    """The child: one container with the echo agent, until SIGTERM."""
+    from agentrt.boot.stopping import stop_requested
+
+    stop = stop_requested()
+    transport = ZenohTransport(settings=settings(None, connect), platform="bench")
+    try:
+        async with Container(platform="bench", transport=transport, name="bench-echo") as c:
+            # The mailbox drops the oldest message when full (the core's policy), so
+            # it must hold a whole flood for the count to reach the total.
+            await c.start(EchoAgent("echo", mailbox_size=max_flood + 1000))
+            await stop.wait()
+    finally:
+        await transport.aclose()
+    return 0
+
+
+class Driver(OneShotBehaviour):
+    def __init__(self, round_trips: int, messages: int, done: asyncio.Future[dict[str, float]]):
+        super().__init__()
+        self.round_trips, self.messages, self.result = round_trips, messages, done
+
+    async def run(self) -> None:
+        echo = AID("echo", "bench")
+        content = "x" * 200
+        rtts: list[float] = []
+        for i in range(self.round_trips + 100):
+            start = time.perf_counter()
+            await self.send(
+                ACLMessage(
+                    Performative.REQUEST,
+                    receivers=(echo,),
+                    content=content,
+                    conversation_id="bench",
+                    reply_with=f"r{i}",
+                )
+            )
+            await self.receive()
+            if i >= 100:
+                rtts.append((time.perf_counter() - start) * 1000)
+        start = time.perf_counter()
+        await self.send(
+            ACLMessage(Performative.QUERY_IF, receivers=(echo,), content=str(self.messages))
+        )
+        # The sender is set here so that the flood measures the transport, not the
+        # core filling in the same sender on every copy.
+        flood = ACLMessage(
+            Performative.INFORM,
+            sender=self.agent.aid,
+            receivers=(echo,),
+            content=content,
+            conversation_id="flood",
+        )
+        for _ in range(self.messages):
+            await self.send(flood)
+        await self.receive()
+        self.result.set_result(summary(rtts, self.messages / (time.perf_counter() - start)))
+
+
+class DriverAgent(Agent):
+    def __init__(self, name: str, driver: Driver) -> None:
+        super().__init__(name)
+        self.driver = driver
+
+    async def setup(self) -> None:
+        self.add_behaviour(self.driver)
+
+
+async def acl_run(round_trips: int, messages: int) -> dict[str, float]:
+    """Start the echo agent's process, drive it from an agent here, stop it."""
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    transport = ZenohTransport(settings=settings(endpoint, None), platform="bench")
+    child: subprocess.Popen[bytes] | None = None
+    try:
+        events = await transport.ams.subscribe()
+        child = subprocess.Popen(  # noqa: ASYNC220 (the benchmark starts one child)
+            [
+                sys.executable,
+                __file__,
+                "--role",
+                "acl-echo",
+                "--connect",
+                endpoint,
+                "--messages",
+                str(messages),
+            ]
+        )
+        async for event in events:
+            if event.entry.aid.name == "echo":
+                break
+        await events.aclose()
+        done: asyncio.Future[dict[str, float]] = asyncio.get_running_loop().create_future()
+        async with Container(platform="bench", transport=transport, name="bench-driver") as c:
+            await c.start(DriverAgent("driver", Driver(round_trips, messages, done)))
+            result = await done
+        return result
+    finally:
+        if child is not None:
+            child.terminate()
+            child.wait(timeout=10)
+        await transport.aclose()
 
 
 if __name__ == "__main__":

@@ -88,11 +88,15 @@ class LoopBridge(Generic[T]):
         if capacity < 1:
             raise ValueError(f"bridge capacity must be at least 1, got {capacity}")
         self._loop = loop
+        self._loop_thread = threading.get_ident()  # bridges are made on their loop
         self._handler = handler
-        self._slots = threading.BoundedSemaphore(capacity)
+        self._capacity = capacity
         self._lock = threading.Lock()
+        self._not_full = threading.Condition(self._lock)
         self._incoming: deque[T] = deque()  # guarded by _lock; filled by zenoh threads
         self._ready: deque[T] = deque()  # loop-only
+        self._unconsumed = 0  # guarded by _lock: len(_incoming) + len(_ready)
+        self._blocked_pushers = 0  # guarded by _lock
         self._wake_pending = False  # guarded by _lock
         self._closed = False
         self._waiter: asyncio.Future[None] | None = None
@@ -108,17 +112,18 @@ class LoopBridge(Generic[T]):
         Called from zenoh's threads. Never raises: after ``close()`` (or if the loop
         has closed) the item is counted as dropped.
         """
-        if not self._slots.acquire(blocking=False):
-            with self._lock:
-                self._blocked += 1
-            while not self._slots.acquire(timeout=0.1):
-                if self._closed:
-                    break
         with self._lock:
+            if self._unconsumed >= self._capacity and not self._closed:
+                self._blocked += 1
+                self._blocked_pushers += 1
+                while self._unconsumed >= self._capacity and not self._closed:
+                    self._not_full.wait()
+                self._blocked_pushers -= 1
             if self._closed:
                 self._dropped_closed += 1
                 return
             self._incoming.append(item)
+            self._unconsumed += 1
             self._pushed += 1
             wake = not self._wake_pending
             self._wake_pending = True
@@ -126,8 +131,7 @@ class LoopBridge(Generic[T]):
             try:
                 self._loop.call_soon_threadsafe(self._transfer)
             except RuntimeError:  # the loop is closed: nobody will read this bridge
-                with self._lock:
-                    self._closed = True
+                self.close()
 
     def callback(self) -> Callable[[T], None]:
         """The function to give zenoh as a callback (it only calls :meth:`push`)."""
@@ -154,15 +158,25 @@ class LoopBridge(Generic[T]):
         self._run_handler(handler)
 
     def _run_handler(self, handler: Callable[[T], None]) -> None:
-        while self._ready:
-            item = self._ready.popleft()
-            self._delivered += 1
-            if not self._closed:
-                self._slots.release()
+        ready = self._ready
+        count = len(ready)
+        while ready:
+            item = ready.popleft()
             try:
                 handler(item)
             except Exception:
                 _log.exception("bridge handler failed; continuing with the next item")
+        self._consumed(count)
+
+    def _consumed(self, count: int) -> None:
+        """Free ``count`` slots, waking blocked pushers."""
+        if count == 0:
+            return
+        self._delivered += count
+        with self._lock:
+            self._unconsumed -= count
+            if self._blocked_pushers:
+                self._not_full.notify_all()
 
     def _wake(self) -> None:
         waiter = self._waiter
@@ -176,9 +190,7 @@ class LoopBridge(Generic[T]):
         if not self._ready:
             return None
         item = self._ready.popleft()
-        self._delivered += 1
-        if not self._closed:
-            self._slots.release()
+        self._consumed(1)
         return item
 
     async def get(self) -> T:
@@ -209,11 +221,19 @@ class LoopBridge(Generic[T]):
         """Stop accepting items and wake blocked pushers and the waiting getter.
 
         Items already queued can still be taken with ``get``; afterwards ``get``
-        raises :class:`BridgeClosedError`. Idempotent.
+        raises :class:`BridgeClosedError`. Idempotent; may be called from any thread
+        (the waiting getter is woken on the loop).
         """
         with self._lock:
             self._closed = True
-        self._wake()
+            self._not_full.notify_all()
+        if threading.get_ident() == self._loop_thread:
+            self._wake()
+        else:
+            try:
+                self._loop.call_soon_threadsafe(self._wake)
+            except RuntimeError:
+                pass
 
     @property
     def closed(self) -> bool:

@@ -37,7 +37,6 @@ from agentrt.transport._exceptions import AgentNameInUseError, TransportClosedEr
 from agentrt.transport.base import Deliver
 from agentrt.transport.zenoh_config import Mode, ZenohSettings
 from agentrt.transport.zenoh_directory import ZenohWhitePages, ZenohYellowPages
-from agentrt.transport.zenoh_keys import PlatformKeys
 from agentrt.transport.zenoh_link import RawSample, SampleStream, ZenohLink
 
 __all__ = ["TransportState", "ZenohTransport", "ZenohTransportStats"]
@@ -128,7 +127,7 @@ class ZenohTransport:
         self._ams = ZenohWhitePages(self._get_link)
         self._df = ZenohYellowPages(self._get_link, self._ams)
         self._inboxes: dict[AID, SampleStream] = {}
-        self._keys: dict[str, PlatformKeys] = {}
+        self._key_cache: dict[tuple[str, str], str] = {}
         self._sent = 0
         self._delivered = 0
         self._undecodable = 0
@@ -191,12 +190,6 @@ class ZenohTransport:
     def _is_closed(self) -> bool:
         return self._state is TransportState.CLOSED
 
-    def _keys_of(self, platform: str) -> PlatformKeys:
-        keys = self._keys.get(platform)
-        if keys is None:
-            keys = self._keys[platform] = PlatformKeys(platform)
-        return keys
-
     async def bind(self, aid: AID, deliver: Deliver) -> None:
         """Deliver messages on ``aid``'s inbox to ``deliver`` (on the loop).
 
@@ -233,37 +226,50 @@ class ZenohTransport:
     async def send(self, msg: ACLMessage) -> tuple[AID, ...]:
         """Put ``msg`` on each receiver's inbox (or once on the sender's outbox in radio mode).
 
+        A receiver counts as live when this transport's view of the AMS has it, or
+        else when a liveliness query finds it (a join the view has not seen yet).
+
         Returns:
             The receivers with no live agent on their platform; nothing is sent to them.
         """
-        if msg.sender is None:
+        sender = msg.sender
+        if sender is None:
             raise ValueError("ZenohTransport.send: the message has no sender")
-        link = await self._get_link(None)
+        link = self._link if self._state is TransportState.OPEN else None
+        if link is None:
+            link = await self._get_link(None)
+        platform = link.keys.platform
+        view = self._ams
+        live: list[str] = []
         missing: list[AID] = []
-        live: list[AID] = []
         for receiver in msg.receivers:
-            platform = receiver.platform or msg.sender.platform or link.keys.platform
-            if await self._is_live(link, platform, receiver.name):
-                live.append(receiver)
+            if receiver.platform not in (None, platform):
+                missing.append(receiver)  # one transport reaches one platform
+            elif view.is_live(receiver.name) or await link.is_live(receiver.name):
+                live.append(receiver.name)
             else:
                 missing.append(receiver)
-        self._undeliverable += len(missing)
         if live:
             payload = codec.dumps(msg)
             if self._radio:
-                link.put(link.keys.outbox(msg.sender.name), payload)
+                link.put(self._key("outbox", sender.name), payload)
                 self._sent += 1
             else:
-                for receiver in live:
-                    platform = receiver.platform or link.keys.platform
-                    link.put(self._keys_of(platform).inbox(receiver.name), payload)
-                    self._sent += 1
+                for name in live:
+                    link.put(self._key("inbox", name), payload)
+                self._sent += len(live)
+        self._undeliverable += len(missing)
         return tuple(missing)
 
-    async def _is_live(self, link: ZenohLink, platform: str, name: str) -> bool:
-        if platform == link.keys.platform:
-            return self._ams.is_live(name) or await link.is_live(name)
-        return False  # one transport reaches one platform
+    def _key(self, kind: str, name: str) -> str:
+        """The (validated, cached) ``inbox``/``outbox`` key of ``name`` on this platform."""
+        key = self._key_cache.get((kind, name))
+        if key is None:
+            assert self._link is not None
+            keys = self._link.keys
+            key = keys.inbox(name) if kind == "inbox" else keys.outbox(name)
+            self._key_cache[(kind, name)] = key
+        return key
 
     def statistics(self) -> ZenohTransportStats:
         """A snapshot of the counters."""
