@@ -138,7 +138,7 @@ class Supervisor:
         stopped = self._spawn_waiter(stop)
         if world is not None:
             await self._start(world)
-            code = await self._await_live(world.agents, stopped, deadline)
+            code = await self._await_live(world.agents, stopped, deadline, world)
             if code is not None:
                 return code
             self._say(f"world live on platform {self._link.keys.platform!r}")
@@ -146,7 +146,7 @@ class Supervisor:
         for spec in specs:
             await self._start(spec)
         names = tuple(name for spec in specs for name in spec.agents)
-        code = await self._await_live(names, stopped, deadline)
+        code = await self._await_live(names, stopped, deadline, world)
         if code is not None:
             return code
         self._say(
@@ -162,7 +162,11 @@ class Supervisor:
                 return code
 
     async def _await_live(
-        self, names: Sequence[str], stopped: asyncio.Future[None], deadline: float | None
+        self,
+        names: Sequence[str],
+        stopped: asyncio.Future[None],
+        deadline: float | None,
+        world: ProcessSpec | None,
     ) -> int | None:
         """Wait until all ``names`` are live; an exit code if the run ended meanwhile."""
         while not set(names) <= self._live:
@@ -170,7 +174,7 @@ class Supervisor:
             if event is None:
                 return 0
             if isinstance(event, _Exited):
-                code = await self._handle(event, None)
+                code = await self._handle(event, world)
                 if code is not None:
                     return code
                 child = self._children[event.key]

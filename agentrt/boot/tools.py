@@ -28,7 +28,7 @@ from agentrt.acl.performative import Performative
 from agentrt.boot.stopping import stop_requested
 from agentrt.state import AgentState
 from agentrt.transport.base import undeliverable
-from agentrt.transport.directory import AMSEntry, AMSEventKind
+from agentrt.transport.directory import AMSEntry
 from agentrt.transport.zenoh_config import ZenohSettings, open_session
 from agentrt.transport.zenoh_directory import DirectoryDecodeError, decode_entry
 from agentrt.transport.zenoh_link import RawSample, ZenohLink
@@ -139,7 +139,7 @@ async def send(
         if wait_live is not None:
             try:
                 async with asyncio.timeout(wait_live):
-                    await _wait_live(transport, set(to))
+                    await transport.ams.wait_live(set(to))
             except TimeoutError:
                 write(f"not live within {wait_live} s: {', '.join(sorted(to))}")
                 return 1
@@ -210,18 +210,6 @@ async def sniff(
         return 0
     finally:
         link.close()
-
-
-async def _wait_live(transport: ZenohTransport, names: set[str]) -> None:
-    async with await transport.ams.subscribe() as events:
-        pending = names - {e.aid.name for e in await transport.ams.search()}
-        async for event in events:
-            if not pending:
-                break
-            if event.kind is AMSEventKind.JOINED:
-                pending.discard(event.entry.aid.name)
-            if not pending:
-                break
 
 
 def _line(msg: ACLMessage, kind: str, fmt: OutputFormat) -> str:

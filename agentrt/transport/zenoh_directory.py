@@ -182,10 +182,13 @@ class ZenohWhitePages:
         self._subscribers: list[Subscription[AMSEvent]] = []
         self.on_leave: Callable[[str], None] = lambda name: None
         self._activity = asyncio.Event()
+        self._changed = asyncio.Event()
+        self._link: ZenohLink | None = None
+        self._snapshot_taken = False
 
     # views, fed by the transport once the link is open
     async def start(self, link: ZenohLink) -> None:
-        """Start watching: liveliness and announcements, settle, then one snapshot.
+        """Start watching liveliness and announcements, and settle.
 
         Settling: a peer that has just opened its session learns the existing
         declarations of the platform from its neighbours within a few
@@ -196,6 +199,7 @@ class ZenohWhitePages:
         need no settling, but it does them no harm.
         """
         loop = asyncio.get_running_loop()
+        self._link = link
         link.watch_presence().set_handler(self._on_presence)
         link.subscribe(link.keys.all("ams")).set_handler(self._on_announce)
         deadline = loop.time() + SETTLE_MAX_S
@@ -206,7 +210,17 @@ class ZenohWhitePages:
                     await self._activity.wait()
             except TimeoutError:
                 break
-        for reply in await link.query(link.keys.all("ams")):
+
+    async def _snapshot(self) -> None:
+        """Learn the entries of agents that joined before this view started.
+
+        Done once, for the first event subscriber (LEFT events carry the last
+        entry known): a process whose agents never subscribe never pays for it.
+        """
+        if self._snapshot_taken or self._link is None:
+            return
+        self._snapshot_taken = True
+        for reply in await self._link.query(self._link.keys.all("ams")):
             entry = self._decode(reply)
             if entry is not None:
                 self._entries.setdefault(entry.aid.name, entry)
@@ -215,6 +229,17 @@ class ZenohWhitePages:
         """Whether the view says ``name`` is live (may lag a fresh join)."""
         return name in self._live
 
+    async def wait_live(self, names: set[str]) -> None:
+        """Wait until every name in ``names`` is live in this view.
+
+        Follows the liveliness tokens, which zenoh delivers to every session
+        however late it joined; bound it with ``asyncio.timeout``.
+        """
+        await self._get_link(None)
+        while not names <= self._live:
+            self._changed.clear()
+            await self._changed.wait()
+
     def hosted(self, aid: AID) -> HostedAgent | None:
         """The local declarations of ``aid`` if this container registered it."""
         held = self._hosted.get(aid)
@@ -222,11 +247,18 @@ class ZenohWhitePages:
 
     def _on_presence(self, event: Presence) -> None:
         self._activity.set()
+        self._changed.set()
         if event.joined:
             self._live.add(event.agent)
+            if self._subscribers and event.agent not in self._entries and self._link is not None:
+                # Its announcement may have gone out before this session could hear it.
+                self._link.query_nowait(self._link.keys.ams(event.agent), self._on_announce)
             return
         self._live.discard(event.agent)
         entry = self._entries.pop(event.agent, None)
+        if entry is None and self._link is not None:
+            # Never announced to this view: all that is known is the name.
+            entry = AMSEntry(AID(event.agent, self._link.keys.platform), AgentState.ACTIVE, "")
         if entry is not None:
             self._publish(AMSEvent(AMSEventKind.LEFT, entry))
         self.on_leave(event.agent)
@@ -263,8 +295,8 @@ class ZenohWhitePages:
         link = await self._get_link(entry.aid.platform)
         if entry.aid in self._hosted:
             raise AgentNameInUseError(entry.aid, self._hosted[entry.aid][1].container)
-        if await link.is_live(entry.aid.name):
-            replies = await link.query(link.keys.ams(entry.aid.name))
+        if self.is_live(entry.aid.name):
+            replies = await link.query(link.keys.ams(entry.aid.name), window_s=0.2)
             holder = next((e.container for r in replies if (e := self._decode(r))), None)
             raise AgentNameInUseError(entry.aid, holder)
         hosted = await link.host(entry.aid.name, lambda: encode_entry(entry))
@@ -317,6 +349,7 @@ class ZenohWhitePages:
     async def subscribe(self) -> Subscription[AMSEvent]:
         """Joins, leaves and state changes seen from now on."""
         await self._get_link(None)
+        await self._snapshot()
         subscription: Subscription[AMSEvent] = Subscription(
             on_close=lambda: self._subscribers.remove(subscription)
         )

@@ -28,7 +28,7 @@ from typing import Final, Protocol, final
 
 import zenoh
 
-from agentrt.transport.zenoh_bridge import BridgeClosedError, LoopBridge
+from agentrt.transport.zenoh_bridge import LoopBridge
 from agentrt.transport.zenoh_config import ZenohSettings, open_session
 from agentrt.transport.zenoh_keys import PlatformKeys, validate_name
 
@@ -38,6 +38,7 @@ __all__ = [
     "LinkClosedError",
     "LinkState",
     "Presence",
+    "PresenceStream",
     "RawSample",
     "SampleStream",
     "ZenohLink",
@@ -267,6 +268,33 @@ class ZenohLink:
             lambda handler: self._session.get(selector, handler, timeout=window_s)
         )
 
+    def query_nowait(
+        self,
+        selector: str,
+        on_reply: Callable[[RawSample], None],
+        window_s: float = QUERY_WINDOW_S,
+    ) -> None:
+        """Ask every queryable matching ``selector``; call ``on_reply`` on the loop per reply.
+
+        Returns at once (usable from a bridge handler); error replies are logged.
+        """
+        self._check_open()
+
+        def on_item(reply: zenoh.Reply | None) -> None:
+            if reply is None:
+                bridge.close()
+            elif reply.ok is not None:
+                on_reply(_raw(reply.ok))
+            elif reply.err is not None:
+                _log.warning("query error reply: %s", reply.err.payload.to_string())
+
+        bridge: LoopBridge[zenoh.Reply | None] = LoopBridge(self._loop, 1024, on_item)
+        self._session.get(
+            selector,
+            zenoh.handlers.Callback(bridge.push, lambda: bridge.push(None)),
+            timeout=window_s,
+        )
+
     async def live_agents(self, window_s: float = QUERY_WINDOW_S) -> list[str]:
         """Names of the agents live on the platform now (liveliness snapshot)."""
         return await self._live(self.keys.all("alive"), window_s)
@@ -316,13 +344,17 @@ class ZenohLink:
             name: the agent's name; must be one key chunk.
             describe: returns the agent's AMS description at query time.
 
+        Only this link's own agents are checked for a clash: whether the name is
+        live elsewhere on the platform is the caller's question (the white pages
+        answer it from their view, without a network round trip per agent).
+
         Raises:
-            AgentAlreadyLiveError: an agent of that name is live on the platform.
+            AgentAlreadyLiveError: this link already hosts an agent of that name.
             InvalidNameError: ``name`` is not a valid key chunk.
         """
         self._check_open()
         validate_name(name)
-        if name in self._hosted or await self.is_live(name):
+        if name in self._hosted:
             raise AgentAlreadyLiveError(
                 f"agent {name!r} is already live on platform {self.keys.platform!r}"
             )
@@ -426,5 +458,3 @@ def _raw(sample: zenoh.Sample) -> RawSample:
         deleted=sample.kind == zenoh.SampleKind.DELETE,
     )
 
-
-__all__ += ["BridgeClosedError", "PresenceStream"]

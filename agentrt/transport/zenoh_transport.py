@@ -226,8 +226,10 @@ class ZenohTransport:
     async def send(self, msg: ACLMessage) -> tuple[AID, ...]:
         """Put ``msg`` on each receiver's inbox (or once on the sender's outbox in radio mode).
 
-        A receiver counts as live when this transport's view of the AMS has it, or
-        else when a liveliness query finds it (a join the view has not seen yet).
+        A receiver counts as live when this transport's view of the AMS has it.
+        The view is settled when the session opens and follows every join and
+        leave after that; zenoh would not route a put to an agent whose
+        declarations this session has not seen anyway.
 
         Returns:
             The receivers with no live agent on their platform; nothing is sent to them.
@@ -245,7 +247,7 @@ class ZenohTransport:
         for receiver in msg.receivers:
             if receiver.platform not in (None, platform):
                 missing.append(receiver)  # one transport reaches one platform
-            elif view.is_live(receiver.name) or await link.is_live(receiver.name):
+            elif view.is_live(receiver.name):
                 live.append(receiver.name)
             else:
                 missing.append(receiver)

@@ -112,16 +112,8 @@ class Hub:
     aid: AID
 
     async def wait_live(self, *names: str) -> None:
-        """Wait until every name is in the AMS (JOINED events; no timed waits)."""
-        events = await self.transport.ams.subscribe()
-        try:
-            pending = set(names) - {e.aid.name for e in await self.transport.ams.search()}
-            while pending:
-                event = await events.receive()
-                if event.kind is AMSEventKind.JOINED:
-                    pending.discard(event.entry.aid.name)
-        finally:
-            await events.aclose()
+        """Wait until every name is live in the AMS view (liveliness; no timed waits)."""
+        await self.transport.ams.wait_live(set(names))
 
     async def wait_gone(self, name: str) -> None:
         """Wait until ``name`` has left the AMS."""

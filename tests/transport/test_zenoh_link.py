@@ -47,14 +47,12 @@ async def test_an_agent_hosted_on_one_link_is_live_and_reachable_from_the_other(
     await presence.aclose()
 
 
-async def test_a_name_live_elsewhere_is_refused(link_pair: tuple[ZenohLink, ZenohLink]) -> None:
-    first, second = link_pair
-    presence = second.watch_presence()
+async def test_a_name_hosted_here_twice_is_refused(
+    link_pair: tuple[ZenohLink, ZenohLink],
+) -> None:
+    first, _ = link_pair
     await first.host("solo", lambda: b"{}")
-    await wait_for(presence, Presence("solo", joined=True))
     with pytest.raises(AgentAlreadyLiveError, match="'solo' is already live on platform 't'"):
-        await second.host("solo", lambda: b"{}")
-    with pytest.raises(AgentAlreadyLiveError):
         await first.host("solo", lambda: b"{}")
 
 

@@ -1,0 +1,130 @@
+"""Boot benchmark: ``agentrt boot`` of N single-agent processes until all are live.
+
+Writes a boot file of N agents (each in its own OS process) to a temporary
+folder, runs ``agentrt boot --agents`` on it, and measures
+- the time from starting ``agentrt boot`` to its "all N agents live" line,
+- the time boot itself reports (from its first child's start),
+- the memory of one agent process (PSS and USS, from /proc),
+then stops boot with SIGTERM and checks it exits 0 with no child left.
+Prints medians over the runs and the ratio to the issue's target (50 processes
+live within 3 s) and to SPADE 4.1 (3.3 s for 50 agents in one process) and
+osBrain (3.2 s, one process each).
+
+Run: ``.venv/bin/python benchmarks/boot.py [--agents 50] [--runs 3]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGET_S = 3.0
+SPADE_S = 3.3
+OSBRAIN_S = 3.2
+
+AGENT_MODULE = '''
+from agentrt import Agent
+
+
+class Idle(Agent):
+    """An agent with no behaviours: it only lives in the white pages."""
+'''
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def memory_kib(pid: int) -> tuple[int, int]:
+    """(PSS, USS) of a process in KiB, from /proc/PID/smaps_rollup."""
+    fields: dict[str, int] = {}
+    for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[1].isdigit():
+            fields[parts[0].rstrip(":")] = int(parts[1])
+    uss = fields.get("Private_Clean", 0) + fields.get("Private_Dirty", 0)
+    return fields.get("Pss", 0), uss
+
+
+def one_run(folder: Path, agents: int) -> tuple[float, float, tuple[int, int]]:
+    toml = folder / "boot.toml"
+    lines = [f'[platform]\nname = "bench"\nlisten = ["tcp/127.0.0.1:{free_port()}"]\n']
+    for i in range(agents):
+        lines.append(f'[[agents]]\nname = "a{i}"\nclass = "idle:Idle"\n')
+    toml.write_text("\n".join(lines))
+    start = time.perf_counter()
+    boot = subprocess.Popen(
+        [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(toml)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert boot.stdout is not None
+    try:
+        while True:
+            line = boot.stdout.readline()
+            if not line:
+                raise RuntimeError("boot ended before all agents were live")
+            if line.startswith(f"all {agents} agents live"):
+                wall = time.perf_counter() - start
+                reported = float(re.findall(r"\(([\d.]+) s\)", line)[0])
+                break
+        children = subprocess.run(
+            ["pgrep", "-P", str(boot.pid)], capture_output=True, text=True
+        ).stdout.split()
+        memory = memory_kib(int(children[0]))
+    finally:
+        boot.send_signal(signal.SIGTERM)
+        code = boot.wait(timeout=60)
+        boot.stdout.close()
+    left = [pid for pid in children if Path(f"/proc/{pid}").exists()]
+    if code != 0 or left:
+        raise RuntimeError(f"boot exited {code}, children left: {left}")
+    return wall, reported, memory
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--agents", type=int, default=50)
+    parser.add_argument("--runs", type=int, default=3)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "idle.py").write_text(AGENT_MODULE)
+        runs = [one_run(folder, args.agents) for _ in range(args.runs)]
+    walls = [r[0] for r in runs]
+    reported = [r[1] for r in runs]
+    pss, uss = runs[-1][2]
+    wall = statistics.median(walls)
+    print(f"agentrt boot of {args.agents} single-agent processes, {args.runs} runs:")
+    print(
+        f"  all live in the AMS, from starting boot: median {wall:.2f} s "
+        f"(runs: {', '.join(f'{w:.2f}' for w in walls)})"
+    )
+    print(
+        f"  as boot reports it (from its first child): median {statistics.median(reported):.2f} s"
+    )
+    print(f"  one agent process: PSS {pss / 1024:.1f} MiB, USS {uss / 1024:.1f} MiB")
+    print(
+        f"  ratio to the target 3 s: {wall / TARGET_S:.2f}"
+        f" ({'met' if wall <= TARGET_S else 'NOT met'})"
+    )
+    print(
+        f"  vs SPADE 4.1 (3.3 s): {SPADE_S / wall:.1f}x faster; vs osBrain (3.2 s): "
+        f"{OSBRAIN_S / wall:.1f}x faster"
+    )
+    print("  exit code after SIGTERM: 0, no process left (checked every run)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
