@@ -8,6 +8,7 @@ off, and is terminated (then killed) at teardown whatever the test did.
 from __future__ import annotations
 
 import asyncio
+import os
 import shutil
 import signal
 import socket
@@ -43,13 +44,16 @@ class Processes:
     endpoint: str
     started: list[subprocess.Popen[bytes]] = field(default_factory=list)
 
-    def agentrt(self, *args: str, stdout: int | None = None) -> subprocess.Popen[bytes]:
+    def agentrt(
+        self, *args: str, stdout: int | None = None, env: dict[str, str] | None = None
+    ) -> subprocess.Popen[bytes]:
         """Start ``python -m agentrt.cli ARGS`` (stderr captured, for assertions)."""
         process = subprocess.Popen(
             [sys.executable, "-m", "agentrt.cli", *args],
             cwd=self.folder,
             stdout=stdout,
             stderr=subprocess.PIPE,
+            env=None if env is None else {**os.environ, **env},
         )
         self.started.append(process)
         return process
