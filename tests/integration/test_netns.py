@@ -94,23 +94,17 @@ def netns(tmp_path: Path) -> Iterator[Netns]:
 
 
 async def test_messages_cross_a_veth_between_two_namespaces(netns: Netns, tmp_path: Path) -> None:
+    # Namespace a runs a boot (the echo agent in a child process); namespace b joins
+    # it as a peer, learns the echo's own endpoint through the boot (gossip) and
+    # talks to it directly over the veth.
     a_endpoint = f"tcp/{netns.a_ip}:7447"
-    echo = netns.run(
-        netns.a,
-        "agent",
-        "--class",
-        "itagents:EchoAgent",
-        "--name",
-        "echo",
-        "--args",
-        '{"greeting": "from a: "}',
-        "--path",
-        str(tmp_path),
-        "--platform",
-        PLATFORM,
-        "--listen",
-        a_endpoint,
+    toml = tmp_path / "a.toml"
+    toml.write_text(
+        f'[platform]\nname = "{PLATFORM}"\nlisten = ["{a_endpoint}"]\n'
+        '[[agents]]\nname = "echo"\nclass = "itagents:EchoAgent"\n'
+        'args = { greeting = "from a: " }\n'
     )
+    boot = netns.run(netns.a, "boot", "--agents", str(toml))
     send = netns.run(
         netns.b,
         "send",
@@ -133,8 +127,8 @@ async def test_messages_cross_a_veth_between_two_namespaces(netns: Netns, tmp_pa
     )
     out, err = await asyncio.to_thread(send.communicate, None, 90)
     if send.returncode != 0:
-        echo.terminate()
-        raise AssertionError(f"send: {out} {err}\necho: {echo.communicate(timeout=10)}")
+        boot.terminate()
+        raise AssertionError(f"send: {out} {err}\nboot: {boot.communicate(timeout=10)}")
     assert "echo -> cli-" in out and "inform" in out and "from a: hello" in out
 
     ps = netns.run(
@@ -143,7 +137,10 @@ async def test_messages_cross_a_veth_between_two_namespaces(netns: Netns, tmp_pa
     listing, err = await asyncio.to_thread(ps.communicate, None, 60)
     assert ps.returncode == 0, err
     assert f'"aid": "echo@{PLATFORM}"' in listing
-    assert echo.poll() is None  # still serving until the fixture stops it
+    boot.send_signal(signal.SIGTERM)
+    boot_out, _ = await asyncio.to_thread(boot.communicate, None, 60)
+    assert boot.returncode == 0
+    assert "all 1 agents live" in boot_out
 
 
 def test_the_namespaces_are_gone_afterwards() -> None:
