@@ -128,7 +128,9 @@ class Container:
                 await agent.wait_deleted()
         finally:
             try:
-                await group.__aexit__(exc_type, exc, tb)
+                # Every agent task has ended, so the group has nothing to cancel; an
+                # exception from the block propagates as itself, not in a group.
+                await group.__aexit__(None, None, None)
             finally:
                 self._group = None
                 self._state = _ContainerState.CLOSED

@@ -67,9 +67,7 @@ class Mailbox:
     messages with :meth:`receive` / :meth:`receive_nowait` on their inbox.
     """
 
-    def __init__(
-        self, capacity: int, on_drop: Callable[[ACLMessage], None] | None = None
-    ) -> None:
+    def __init__(self, capacity: int, on_drop: Callable[[ACLMessage], None] | None = None) -> None:
         """Create an empty mailbox.
 
         Args:

@@ -350,7 +350,7 @@ class _FipaParser:
         while pos < len(data) and 0x30 <= data[pos] <= 0x39:
             pos += 1
         if pos == start or pos >= len(data) or data[pos] != 0x22:
-            raise self.error(field, "a byte-length-encoded string #N\"...")
+            raise self.error(field, 'a byte-length-encoded string #N"...')
         length = int(data[start:pos])
         body_start = pos + 1
         if body_start + length > len(data):

@@ -103,8 +103,7 @@ class FSMBehaviour(Behaviour):
                 for end in (src, dst):
                     if end not in self._states:
                         raise FSMError(
-                            f"{where}: transition {src!r} -> {dst!r} on {code}: "
-                            f"no state {end!r}"
+                            f"{where}: transition {src!r} -> {dst!r} on {code}: no state {end!r}"
                         )
                 edges[src].add(dst)
         for src, dst in self._defaults.items():

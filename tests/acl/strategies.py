@@ -23,11 +23,11 @@ _key_chars = string.ascii_letters + string.digits + "_."
 _keys = st.text(alphabet=_key_chars, min_size=1, max_size=8).filter(
     lambda k: k[0] in string.ascii_letters and not k.lower().startswith("x-")
 )
-_datetimes = st.datetimes(
-    min_value=datetime(1971, 1, 1), max_value=datetime(2999, 12, 31)
-).map(lambda d: d.replace(tzinfo=UTC)) | st.datetimes(
-    min_value=datetime(1971, 1, 2), max_value=datetime(2999, 12, 30)
-).map(lambda d: d.replace(tzinfo=timezone(timedelta(hours=5, minutes=30))))
+_datetimes = st.datetimes(min_value=datetime(1971, 1, 1), max_value=datetime(2999, 12, 31)).map(
+    lambda d: d.replace(tzinfo=UTC)
+) | st.datetimes(min_value=datetime(1971, 1, 2), max_value=datetime(2999, 12, 30)).map(
+    lambda d: d.replace(tzinfo=timezone(timedelta(hours=5, minutes=30)))
+)
 
 messages = st.builds(
     ACLMessage,

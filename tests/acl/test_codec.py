@@ -51,7 +51,7 @@ def test_fipa_parses_jade_output_with_uppercase_and_addresses() -> None:
         b"  :addresses (sequence http://h:7778/acc ))\n"
         b' :receiver  (set ( agent-identifier :name b@p ) )\n :content  "(ping)" \n'
         b" :reply-with r1 :language fipa-sl  :ontology o :protocol fipa-request"
-        b" :conversation-id c7 :reply-by 20261213T210534123Z :X-JADE-hint \"1\" )"
+        b' :conversation-id c7 :reply-by 20261213T210534123Z :X-JADE-hint "1" )'
     )
     msg = loads(text, format="fipa")
     assert msg.performative is Performative.REQUEST
@@ -106,7 +106,7 @@ def test_json_errors_name_field_and_expectation(data: bytes, field: str, expecte
         (b"(shout)", "performative", "a FIPA performative"),
         (b"(inform :colour red)", "parameter", "a FIPA message parameter"),
         (b'(inform :content "open', "content", "a closing '\"'"),
-        (b"(inform :content #9\"abc)", "content", "9 bytes of content"),
+        (b'(inform :content #9"abc)', "content", "9 bytes of content"),
         (b"(inform :sender (person :name a))", "sender", "(agent-identifier ...)"),
         (b"(inform :sender (agent-identifier :name a@))", "sender :name", "an agent name"),
         (b"(inform :receiver (agent-identifier :name a))", "receiver", "(set ...)"),
