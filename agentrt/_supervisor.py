@@ -128,8 +128,12 @@ async def drive(agent: Agent, behaviour: Behaviour) -> None:
 
 async def _run(agent: Agent, behaviour: Behaviour) -> None:
     await behaviour.on_start()
+    first = True
     while not behaviour.done:
-        if not await agent._checkpoint():
+        # Yield between steps (fairness), not before the first: the task just started.
+        if first and agent._may_step_now():
+            first = False
+        elif not await agent._checkpoint():
             return
         await behaviour.step()
     await behaviour.on_end()

@@ -86,9 +86,7 @@ class Agent:
         self._delete_requested = False
         self._published = AgentState.ACTIVE
         self._host: _Host | None = None
-        self.log: structlog.typing.FilteringBoundLogger = structlog.get_logger(
-            "agentrt.agent"
-        ).bind(agent=name)
+        self._log: structlog.typing.FilteringBoundLogger | None = None
         self.ams = AgentAMS(self)
         """The white pages, as this agent sees them."""
         self.df = AgentDF(self)
@@ -108,6 +106,17 @@ class Agent:
     def aid(self) -> AID:
         """The agent's identifier (``name@platform`` once started)."""
         return self._aid
+
+    @property
+    def log(self) -> structlog.typing.FilteringBoundLogger:
+        """A structlog logger bound to this agent (``agent="name@platform"``).
+
+        Bound on first use, so agents that never log cost no logger.
+        """
+        log = self._log
+        if log is None:
+            log = self._log = structlog.get_logger("agentrt.agent").bind(agent=str(self._aid))
+        return log
 
     @property
     def name(self) -> str:
@@ -284,11 +293,12 @@ class Agent:
             raise AgentStateError(f"agent {self.aid} was started before")
         self._aid = AID(self._aid.name, platform)
         self._host = _Host(transport, clock, container, forget)
-        self.log = self.log.bind(agent=str(self._aid))
+        self._log = None
 
     def _detach(self) -> None:
         self._host = None
         self._aid = AID(self._aid.name)
+        self._log = None
 
     def _require_host(self) -> _Host:
         host = self._host
@@ -317,6 +327,10 @@ class Agent:
         if behaviour in self._behaviours:
             self._behaviours.remove(behaviour)
             self._drop_route(behaviour)
+
+    def _may_step_now(self) -> bool:
+        """Whether a behaviour may take a step without waiting (not suspended or deleted)."""
+        return self._state is not AgentState.SUSPENDED and not self._delete_requested
 
     async def _checkpoint(self) -> bool:
         """Between steps: yield, wait out a suspension; False once deletion is asked."""

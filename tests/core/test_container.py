@@ -89,6 +89,7 @@ class RingMember(OneShotBehaviour):
         self.asked_by: AID | None = None
 
     async def run(self) -> None:
+        await self.sleep(1.0)  # every agent is started at virtual time 0
         await self.send(
             ACLMessage(
                 Performative.REQUEST,
@@ -121,7 +122,9 @@ async def test_ten_thousand_agents_in_one_container_exchange_messages(
             agent.add_behaviour(member, MessageTemplate.any())
             await container.start(agent)
         assert len(container.agents) == n
+        assert clock.now() == 0.0
         await asyncio.gather(*(m.wait_ended() for m in members))
+        assert clock.now() == 1.0
         for i, member in enumerate(members):
             assert member.answered_by == AID(f"r{(i + 1) % n}", "ring")
             assert member.asked_by == AID(f"r{(i - 1) % n}", "ring")
