@@ -328,6 +328,11 @@ class Agent:
             self._behaviours.remove(behaviour)
             self._drop_route(behaviour)
 
+    async def _wait_resumed(self) -> None:
+        """Return at once unless suspended; then when resumed (or deletion is asked)."""
+        if self._state is AgentState.SUSPENDED:
+            await self._resumed.wait()
+
     def _may_step_now(self) -> bool:
         """Whether a behaviour may take a step without waiting (not suspended or deleted)."""
         return self._state is not AgentState.SUSPENDED and not self._delete_requested

@@ -81,11 +81,20 @@ def loads(data: bytes, format: Format = "json") -> ACLMessage:
         ACLDecodeError: when ``data`` is not a valid message in that format.
         ValueError: for an unknown format.
     """
-    if format == "json":
-        return _json_loads(data)
-    if format == "fipa":
-        return _FipaParser(data).message()
-    raise ValueError(f"format: expected 'json' or 'fipa', got {format!r}")
+    if format not in ("json", "fipa"):
+        raise ValueError(f"format: expected 'json' or 'fipa', got {format!r}")
+    if not isinstance(data, bytes | bytearray | memoryview):
+        raise ACLDecodeError(format, "message", "bytes", type(data).__name__)
+    try:
+        if format == "json":
+            return _json_loads(bytes(data))
+        return _FipaParser(bytes(data)).message()
+    except RecursionError:
+        raise ACLDecodeError(format, "message", "nesting of reasonable depth", "too deep") from None
+    except ACLDecodeError:
+        raise
+    except (ValueError, TypeError) as exc:  # a value the message constructor refused
+        raise ACLDecodeError(format, "message", "a valid message", str(exc)) from None
 
 
 # --------------------------------------------------------------------------- JSON
@@ -214,7 +223,7 @@ def _json_datetime(value: object) -> datetime:
 
 _WORD_BAD_FIRST = frozenset(b'#-@:"()0123456789')
 _WORD_BAD = frozenset(b'"() \t\r\n\x0b\x0c')
-_DELIMS = frozenset(b'() \t\r\n\x0b\x0c"')
+_DELIMS = frozenset(b'()"' + bytes(range(0x21)))
 
 
 def _is_word(text: str) -> bool:
@@ -276,9 +285,7 @@ class _FipaParser:
     """A recursive-descent parser over the bytes of one FIPA ACL message."""
 
     def __init__(self, data: bytes) -> None:
-        if not isinstance(data, bytes | bytearray | memoryview):
-            raise ACLDecodeError("fipa", "message", "bytes", type(data).__name__)
-        self.data = bytes(data)
+        self.data = data
         self.pos = 0
 
     def error(self, field: str, expected: str) -> ACLDecodeError:

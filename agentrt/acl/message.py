@@ -66,6 +66,8 @@ class ACLMessage:
     user_params: Mapping[str, str] = field(default_factory=lambda: _EMPTY)
 
     def __post_init__(self) -> None:
+        if type(self.performative) is not Performative:
+            object.__setattr__(self, "performative", Performative(self.performative))
         if type(self.receivers) is not tuple:
             object.__setattr__(self, "receivers", _aid_tuple(self.receivers))
         if type(self.reply_to) is not tuple:

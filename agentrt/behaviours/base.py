@@ -159,11 +159,15 @@ class Behaviour:
         await self._ended.wait()
 
     async def sleep_until(self, deadline: float) -> None:
-        """Sleep on the container's clock until ``deadline`` (counts as waiting)."""
+        """Sleep on the container's clock until ``deadline`` (counts as waiting).
+
+        When the agent is suspended at that time, it returns once resumed.
+        """
         agent = self.agent
         agent._blocked += 1
         try:
             await agent.clock.sleep_until(deadline)
+            await agent._wait_resumed()
         finally:
             agent._blocked -= 1
 
@@ -180,7 +184,8 @@ class Behaviour:
         Messages come from the behaviour's route (see :meth:`Agent.add_behaviour`;
         a sub-behaviour shares its root's). ``timeout`` is in seconds of the
         container's clock: ``None`` waits as long as it takes, so the result is
-        ``None`` only when a given timeout passes first.
+        ``None`` only when a given timeout passes first. While the agent is
+        suspended it returns nothing: it waits for the resume.
         """
         agent = self.agent
         mailbox = agent._mailbox
@@ -198,7 +203,8 @@ class Behaviour:
                         await waiter
                     elif not await _supervisor.wait_or_deadline(waiter, agent.clock, deadline):
                         mailbox.discard_waiter(inbox, waiter)
-                        return None
+                        await agent._wait_resumed()
+                        return mailbox.receive_nowait(inbox)
                 except BaseException:
                     mailbox.discard_waiter(inbox, waiter)
                     raise

@@ -6,6 +6,7 @@ from datetime import UTC, datetime
 
 import pytest
 from hypothesis import given
+from hypothesis import strategies as st
 
 from agentrt.acl import (
     AID,
@@ -141,3 +142,29 @@ def test_truncated_bytes_never_raise_anything_but_decode_errors(msg: ACLMessage)
 def test_unknown_format_is_refused() -> None:
     with pytest.raises(ValueError, match="format"):
         dumps(ACLMessage(Performative.INFORM), format="xml")  # type: ignore[arg-type]
+
+
+@given(st.binary(max_size=200))
+def test_random_bytes_never_raise_anything_but_decode_errors(data: bytes) -> None:
+    formats: tuple[Format, ...] = ("json", "fipa")
+    for fmt in formats:
+        try:
+            loads(data, format=fmt)
+        except ACLDecodeError:
+            pass
+
+
+@pytest.mark.parametrize("fmt", ["json", "fipa"])
+def test_deep_nesting_and_non_bytes_are_decode_errors(fmt: Format) -> None:
+    deep = b"[" * 100_000
+    if fmt == "fipa":
+        deep = b"(inform :sender (agent-identifier :addresses " + b"(" * 100_000
+    with pytest.raises(ACLDecodeError):
+        loads(deep, format=fmt)
+    with pytest.raises(ACLDecodeError, match="expected bytes"):
+        loads("text", format=fmt)  # type: ignore[arg-type]
+
+
+def test_control_characters_end_a_fipa_word() -> None:
+    with pytest.raises(ACLDecodeError, match="X-bad at byte 14: expected a word"):
+        loads(b"(inform :X-bad\x00key x)", format="fipa")
