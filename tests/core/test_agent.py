@@ -387,3 +387,32 @@ async def test_sending_without_receivers_is_an_error(container: Container) -> No
     agent = await container.start(Agent("a"))
     with pytest.raises(ValueError, match="no receivers"):
         await agent.send(ACLMessage(Performative.INFORM))
+
+
+async def test_delete_from_setup_ends_the_agent_after_setup(container: Container) -> None:
+    class Leaves(Host):
+        async def setup(self) -> None:
+            await super().setup()
+            await self.delete()
+
+    agent = await container.start(Leaves("a", Collector()))
+    await agent.wait_deleted()
+    assert agent.calls == ["setup", "takedown"]
+    assert "a" not in container.agents
+
+
+async def test_a_timed_out_receive_returns_only_after_resume(container: Container) -> None:
+    stamps: list[float] = []
+
+    async def listen(b: Behaviour) -> None:
+        await b.receive(timeout=1.0)
+        stamps.append(b.clock.now())
+
+    listener = Call(listen)
+    agent = await container.start(Host("a", listener))
+    agent.suspend()
+    await container.clock.sleep(5.0)
+    assert stamps == []
+    agent.resume()
+    await listener.wait_ended()
+    assert stamps == [5.0]

@@ -338,3 +338,19 @@ async def test_kill_from_outside_interrupts_a_blocking_receive(container: Contai
     await waits.wait_ended()
     assert waits.ended and waits.exit_code == 9
     assert waits not in agent.behaviours
+
+
+async def test_parallel_when_all_reports_a_failed_child(container: Container) -> None:
+    class Fails(OneShotBehaviour):
+        async def run(self) -> None:
+            raise RuntimeError("child broke")
+
+    log: list[tuple[str, float]] = []
+    par = ParallelBehaviour(when=WHEN_ALL)
+    ok = Recorder(log, "ok", 2.0)
+    par.add_sub_behaviour(Fails())
+    par.add_sub_behaviour(ok)
+    await container.start(Host("a", par))
+    await par.wait_ended()
+    assert log == [("ok", 2.0)] and ok.error is None
+    assert par.exit_code == Behaviour.FAILED and par.error is None
