@@ -42,6 +42,49 @@ async def wait_or_deadline(future: asyncio.Future[None], clock: Clock, deadline:
     return future.done()
 
 
+class MoveOnAt:
+    """Cancel the enclosed block when ``clock`` reaches ``deadline``; carry on after it.
+
+    Like trio's ``move_on_at`` on the container's clock: after the block,
+    :attr:`cancelled_caught` tells whether the deadline cut it short. Only the
+    cancellation this scope caused is swallowed; any other propagates. Entered
+    and exited in the same task.
+    """
+
+    def __init__(self, clock: Clock, deadline: float) -> None:
+        self._clock = clock
+        self._deadline = deadline
+        self._task: asyncio.Task[object] | None = None
+        self._timer: asyncio.Future[None] | None = None
+        self._fired = False
+        self.cancelled_caught = False
+
+    async def _fire(self) -> None:
+        await self._clock.sleep_until(self._deadline)
+        assert self._task is not None
+        self._fired = True
+        self._task.cancel()
+
+    async def __aenter__(self) -> MoveOnAt:
+        self._task = asyncio.current_task()
+        self._timer = asyncio.ensure_future(self._fire())
+        return self
+
+    async def __aexit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: object,
+    ) -> bool:
+        assert self._timer is not None and self._task is not None
+        if not self._timer.done():
+            self._timer.cancel()
+        if self._fired and self._task.uncancel() == 0 and exc_type is asyncio.CancelledError:
+            self.cancelled_caught = True
+            return True
+        return False
+
+
 def start_behaviour(agent: Agent, group: asyncio.TaskGroup, behaviour: Behaviour) -> None:
     """Run the root ``behaviour`` to its end as a task of ``group``."""
     agent._behaviour_started()

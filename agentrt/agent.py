@@ -60,6 +60,10 @@ class Agent:
     All methods are called on the container's event loop.
     """
 
+    takedown_timeout: float = 10.0
+    """Seconds (on the container's clock) :meth:`takedown` may take before it is cut
+    short, so one stuck agent cannot hang its container's shutdown."""
+
     def __init__(self, name: str, *, mailbox_size: int = 1000, **arguments: object) -> None:
         """Create an agent (not yet started).
 
@@ -377,12 +381,17 @@ class Agent:
         """Takedown, leave the pages, close the inbox; exactly once."""
         self._group = None
         self._delete_requested = True
-        if run_takedown:
+        host = self._host
+        if run_takedown and host is not None:
+            clock = host.clock
+            deadline = clock.now() + self.takedown_timeout
             try:
-                await self.takedown()
+                async with _supervisor.MoveOnAt(clock, deadline) as scope:
+                    await self.takedown()
+                if scope.cancelled_caught:
+                    self.log.error("takedown timed out", seconds=self.takedown_timeout)
             except Exception as exc:
                 self.log.error("takedown failed", exc_info=exc)
-        host = self._host
         if host is not None:
             try:
                 await host.transport.unbind(self._aid)

@@ -416,3 +416,18 @@ async def test_a_timed_out_receive_returns_only_after_resume(container: Containe
     agent.resume()
     await listener.wait_ended()
     assert stamps == [5.0]
+
+
+async def test_a_stuck_takedown_is_cut_short_at_its_deadline(container: Container) -> None:
+    class Stuck(Agent):
+        takedown_timeout = 3.0
+
+        async def takedown(self) -> None:
+            await self.clock.sleep(1e9)
+
+    agent = await container.start(Stuck("stuck"))
+    with capture_logs() as logs:
+        await agent.delete()
+    assert container.clock.now() == 3.0
+    assert [e["event"] for e in logs] == ["takedown timed out"]
+    assert state(agent) is AgentState.DELETED
