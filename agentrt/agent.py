@@ -218,7 +218,7 @@ class Agent:
         transport = self._require_transport()
         me = self._aid
         if msg.sender is None:
-            msg = msg.replace(sender=me)
+            msg = msg.with_sender(me)
         receivers = msg.receivers
         if not receivers:
             raise ValueError("send: the message has no receivers")

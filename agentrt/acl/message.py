@@ -96,6 +96,25 @@ class ACLMessage:
         """Return a copy with ``changes`` applied (field names as keywords)."""
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
 
+    def with_sender(self, sender: AID) -> ACLMessage:
+        """Return a copy sent by ``sender`` (the fast path of ``replace(sender=...)``)."""
+        return ACLMessage(
+            self.performative,
+            sender,
+            self.receivers,
+            self.reply_to,
+            self.content,
+            self.language,
+            self.encoding,
+            self.ontology,
+            self.protocol,
+            self.conversation_id,
+            self.reply_with,
+            self.in_reply_to,
+            self.reply_by,
+            self.user_params,
+        )
+
     def create_reply(
         self, performative: Performative, content: Content | None = None, **overrides: object
     ) -> ACLMessage:

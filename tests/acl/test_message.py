@@ -92,3 +92,12 @@ def test_create_reply_goes_to_reply_to_and_takes_overrides() -> None:
 def test_create_reply_without_anyone_to_answer_is_an_error() -> None:
     with pytest.raises(ValueError, match="neither reply_to nor sender"):
         ACLMessage(Performative.INFORM).create_reply(Performative.AGREE)
+
+
+def test_with_sender_copies_every_other_field() -> None:
+    msg = ACLMessage(
+        Performative.QUERY_IF, receivers=(B,), content=b"?", reply_with="r", user_params={"k": "v"}
+    )
+    sent = msg.with_sender(A)
+    assert sent == msg.replace(sender=A)
+    assert sent.sender == A and msg.sender is None
