@@ -87,7 +87,9 @@ class When(Enum):
 
 
 WHEN_ALL: Final = When.ALL
+"""End a :class:`ParallelBehaviour` when every child has ended."""
 WHEN_ANY: Final = When.ANY
+"""End a :class:`ParallelBehaviour` when its first child ends."""
 
 
 class ParallelBehaviour(_Composite):
