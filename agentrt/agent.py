@@ -75,7 +75,9 @@ class Agent:
         self._aid = AID(name)
         self.arguments: Mapping[str, object] = MappingProxyType(dict(arguments))
         self._state = AgentState.INITIATED
-        self._mailbox = Mailbox(mailbox_size, on_drop=self._log_drop)
+        self._mailbox = Mailbox(
+            mailbox_size, on_drop=self._log_drop, on_template_error=self._log_template_error
+        )
         self._behaviours: list[Behaviour] = []
         self._pending: list[Behaviour] = []
         self._group: asyncio.TaskGroup | None = None
@@ -410,6 +412,9 @@ class Agent:
             performative=msg.performative.value,
             sender=str(msg.sender),
         )
+
+    def _log_template_error(self, template: MessageTemplate, exc: Exception) -> None:
+        self.log.error("message template raised", template=repr(template), exc_info=exc)
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.aid} {self.state.name}>"

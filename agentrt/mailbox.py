@@ -67,12 +67,20 @@ class Mailbox:
     messages with :meth:`receive` / :meth:`receive_nowait` on their inbox.
     """
 
-    def __init__(self, capacity: int, on_drop: Callable[[ACLMessage], None] | None = None) -> None:
+    def __init__(
+        self,
+        capacity: int,
+        on_drop: Callable[[ACLMessage], None] | None = None,
+        on_template_error: Callable[[MessageTemplate, Exception], None] | None = None,
+    ) -> None:
         """Create an empty mailbox.
 
         Args:
             capacity: the bound of each queue (at least 1).
             on_drop: called with each evicted message (the agent logs it).
+            on_template_error: called when a template's predicate raises; the
+                template then counts as not matching, so a broken custom
+                template never breaks the sender's ``send``.
         """
         if capacity < 1:
             raise ValueError(f"mailbox capacity: expected >= 1, got {capacity}")
@@ -83,18 +91,28 @@ class Mailbox:
         self._received = 0
         self._dropped = 0
         self._on_drop = on_drop
+        self._on_template_error = on_template_error
 
     def deliver(self, msg: ACLMessage) -> None:
         """Route ``msg`` (the transport's ``deliver`` callback; never blocks)."""
         self._received += 1
         matched = False
         for inbox in self._routes:
-            assert inbox.template is not None
-            if inbox.template.match(msg):
+            if self._matches(inbox, msg):
                 self._put(inbox, msg)
                 matched = True
         if not matched:
             self._put(self.kept, msg)
+
+    def _matches(self, inbox: Inbox, msg: ACLMessage) -> bool:
+        template = inbox.template
+        assert template is not None
+        try:
+            return template.match(msg)
+        except Exception as exc:
+            if self._on_template_error is not None:
+                self._on_template_error(template, exc)
+            return False
 
     def _put(self, inbox: Inbox, msg: ACLMessage) -> None:
         items = inbox.items
@@ -113,9 +131,10 @@ class Mailbox:
         self._routes.append(inbox)
         kept = self.kept.items
         if kept:
-            claimed = [m for m in kept if template.match(m)]
-            if claimed:
-                remaining = [m for m in kept if not template.match(m)]
+            matches = [self._matches(inbox, m) for m in kept]
+            if any(matches):
+                claimed = [m for m, hit in zip(kept, matches, strict=True) if hit]
+                remaining = [m for m, hit in zip(kept, matches, strict=True) if not hit]
                 kept.clear()
                 kept.extend(remaining)
                 inbox.items.extend(claimed)
@@ -126,7 +145,7 @@ class Mailbox:
         if inbox in self._routes:
             self._routes.remove(inbox)
             for msg in inbox.items:
-                if not any(r.template is not None and r.template.match(msg) for r in self._routes):
+                if not any(self._matches(r, msg) for r in self._routes):
                     self._put(self.kept, msg)
             inbox.items.clear()
 

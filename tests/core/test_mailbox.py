@@ -76,3 +76,13 @@ async def test_a_woken_waiter_that_gives_up_passes_the_message_on() -> None:
     assert first.done() and not second.done()
     box.discard_waiter(box.kept, first)  # e.g. its receive was cancelled
     assert second.done()
+
+
+def test_a_raising_template_counts_as_no_match_and_is_reported() -> None:
+    errors: list[tuple[MessageTemplate, Exception]] = []
+    box = Mailbox(10, on_template_error=lambda t, e: errors.append((t, e)))
+    broken = box.add_route(MessageTemplate.custom(lambda m: 1 / 0 > 0, "broken"))
+    box.deliver(msg(Performative.INFORM, 0))
+    assert list(broken.items) == [] and contents(box.kept.items) == ["0"]
+    ((template, error),) = errors
+    assert repr(template) == "custom(broken)" and isinstance(error, ZeroDivisionError)
