@@ -96,14 +96,22 @@ async def _drive_root(agent: Agent, behaviour: Behaviour) -> None:
     try:
         await drive(agent, behaviour)
     finally:
+        agent._untrack()
         agent._behaviour_ended(behaviour)
 
 
 def start_child(agent: Agent, group: asyncio.TaskGroup, behaviour: Behaviour) -> asyncio.Task[None]:
     """Run the sub-behaviour ``behaviour`` to its end as a task of ``group``."""
-    task = spawn(group, drive(agent, behaviour), name=f"{agent.aid}/{behaviour.name}")
+    task = spawn(group, _drive_child(agent, behaviour), name=f"{agent.aid}/{behaviour.name}")
     agent._track(task)
     return task
+
+
+async def _drive_child(agent: Agent, behaviour: Behaviour) -> None:
+    try:
+        await drive(agent, behaviour)
+    finally:
+        agent._untrack()
 
 
 def start_agent(

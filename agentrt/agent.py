@@ -12,6 +12,7 @@ import structlog
 
 from agentrt import _supervisor
 from agentrt._exceptions import AgentStateError
+from agentrt._latch import Latch
 from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.template import MessageTemplate
@@ -26,6 +27,8 @@ if TYPE_CHECKING:
     from agentrt.clock import Clock
 
 __all__ = ["Agent"]
+
+_NO_ARGUMENTS: Mapping[str, object] = MappingProxyType({})
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,7 +76,9 @@ class Agent:
             **arguments: free start-up arguments, read back as :attr:`arguments`.
         """
         self._aid = AID(name)
-        self.arguments: Mapping[str, object] = MappingProxyType(dict(arguments))
+        self.arguments: Mapping[str, object] = (
+            MappingProxyType(dict(arguments)) if arguments else _NO_ARGUMENTS
+        )
         self._state = AgentState.INITIATED
         self._mailbox = Mailbox(
             mailbox_size, on_drop=self._log_drop, on_template_error=self._log_template_error
@@ -86,17 +91,14 @@ class Agent:
         self._running = 0
         self._blocked = 0
         self._control = asyncio.Event()
-        self._resumed = asyncio.Event()
-        self._resumed.set()
-        self._finished = asyncio.Event()
+        self._resumed = Latch(True)
+        self._finished = Latch()
         self._delete_requested = False
         self._published = AgentState.ACTIVE
         self._host: _Host | None = None
         self._log: structlog.typing.FilteringBoundLogger | None = None
-        self.ams = AgentAMS(self)
-        """The white pages, as this agent sees them."""
-        self.df = AgentDF(self)
-        """The yellow pages, as this agent sees them."""
+        self._ams: AgentAMS | None = None
+        self._df: AgentDF | None = None
 
     # ------------------------------------------------------------------ hooks
 
@@ -123,6 +125,22 @@ class Agent:
         if log is None:
             log = self._log = structlog.get_logger("agentrt.agent").bind(agent=str(self._aid))
         return log
+
+    @property
+    def ams(self) -> AgentAMS:
+        """The white pages, as this agent sees them."""
+        ams = self._ams
+        if ams is None:
+            ams = self._ams = AgentAMS(self)
+        return ams
+
+    @property
+    def df(self) -> AgentDF:
+        """The yellow pages, as this agent sees them."""
+        df = self._df
+        if df is None:
+            df = self._df = AgentDF(self)
+        return df
 
     @property
     def name(self) -> str:
@@ -316,8 +334,13 @@ class Agent:
         return self._require_host().transport
 
     def _track(self, task: asyncio.Task[None]) -> None:
+        """Count ``task`` as the agent's until it calls :meth:`_untrack` at its end."""
         self._tasks.add(task)
-        task.add_done_callback(self._tasks.discard)
+
+    def _untrack(self) -> None:
+        task = asyncio.current_task()
+        if task is not None:
+            self._tasks.discard(task)
 
     def _open(self, group: asyncio.TaskGroup) -> None:
         self._group = group

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, ClassVar, final
 
 from agentrt import _supervisor
 from agentrt._exceptions import AgentStateError
+from agentrt._latch import Latch
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.template import MessageTemplate
 
@@ -83,7 +84,7 @@ class Behaviour:
         self._killed = False
         self._kill_cancels = 0
         self._task: asyncio.Task[None] | None = None
-        self._ended: asyncio.Event = asyncio.Event()
+        self._ended = Latch()
 
     # ------------------------------------------------------------------ hooks
 
