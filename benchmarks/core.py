@@ -138,19 +138,38 @@ async def bench_throughput(n: int) -> float:
     return n / ((sink.last_ns - burst.first_ns) / 1e9)
 
 
-async def bench_start(n: int) -> tuple[float, int]:
-    """Seconds and bytes of resident memory to start ``n`` agents with one behaviour each."""
+class _GCTimer:
+    """Adds up the time the cyclic garbage collector runs (via ``gc.callbacks``)."""
+
+    def __init__(self) -> None:
+        self.total = 0.0
+        self._began = 0.0
+
+    def __call__(self, phase: str, info: dict[str, int]) -> None:
+        if phase == "start":
+            self._began = time.perf_counter()
+        else:
+            self.total += time.perf_counter() - self._began
+
+
+async def bench_start(n: int) -> tuple[float, float, int]:
+    """Seconds (total, of which GC) and resident bytes to start ``n`` one-behaviour agents."""
     gc.collect()
     before = _rss_bytes()
+    timer = _GCTimer()
     async with Container("bench") as container:
+        gc.callbacks.append(timer)
         start = time.perf_counter()
-        for i in range(n):
-            agent = Agent(f"a{i}")
-            agent.add_behaviour(Echo())
-            await container.start(agent)
-        elapsed = time.perf_counter() - start
+        try:
+            for i in range(n):
+                agent = Agent(f"a{i}")
+                agent.add_behaviour(Echo())
+                await container.start(agent)
+        finally:
+            elapsed = time.perf_counter() - start
+            gc.callbacks.remove(timer)
         used = _rss_bytes() - before
-    return elapsed, used
+    return elapsed, timer.total, used
 
 
 def main(quick: bool) -> None:
@@ -171,9 +190,10 @@ def main(quick: bool) -> None:
     print(f"one-way throughput, {n} messages: {rate:,.0f} msg/s")
     print(f"  vs SPADE same-process {SPADE_THROUGHPUT:,.0f} msg/s: {rate / SPADE_THROUGHPUT:.2f}x")
     agents = 1_000 if quick else 10_000
-    elapsed, used = asyncio.run(bench_start(agents))
+    elapsed, in_gc, used = asyncio.run(bench_start(agents))
     print(
-        f"start {agents} agents: {elapsed:.2f} s ({elapsed / agents * 1e6:.0f} us each),"
+        f"start {agents} agents: {elapsed:.2f} s ({elapsed / agents * 1e6:.0f} us each,"
+        f" {in_gc:.2f} s of it in the garbage collector),"
         f" {used / 2**20:.1f} MiB resident ({used / agents / 1024:.1f} KiB each)"
     )
     if not quick:
