@@ -21,19 +21,6 @@ class _Unset(Enum):
 
 _UNSET: Final = _Unset.UNSET
 
-_FIELDS = (
-    "performative",
-    "sender",
-    "language",
-    "encoding",
-    "ontology",
-    "protocol",
-    "conversation_id",
-    "reply_with",
-    "in_reply_to",
-    "content",
-)
-
 
 @final
 class MessageTemplate:
@@ -69,8 +56,19 @@ class MessageTemplate:
         in_reply_to: str | None | _Unset = _UNSET,
         content: str | bytes | None | _Unset = _UNSET,
     ) -> None:
-        given = locals()
-        checks = tuple((f, given[f]) for f in _FIELDS if given[f] is not _UNSET)
+        given: tuple[tuple[str, object], ...] = (
+            ("performative", performative),
+            ("sender", sender),
+            ("language", language),
+            ("encoding", encoding),
+            ("ontology", ontology),
+            ("protocol", protocol),
+            ("conversation_id", conversation_id),
+            ("reply_with", reply_with),
+            ("in_reply_to", in_reply_to),
+            ("content", content),
+        )
+        checks = tuple((f, v) for f, v in given if v is not _UNSET)
         wanted_receiver = receiver if receiver is not _UNSET else None
         parts = [f"{f}={v!r}" for f, v in checks]
         if wanted_receiver is not None:

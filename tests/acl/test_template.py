@@ -103,3 +103,26 @@ def test_algebra_is_boolean_logic(a: MessageTemplate, b: MessageTemplate, m: ACL
     assert (~(a & b)).match(m) == (~a | ~b).match(m)
     assert (~(a | b)).match(m) == (~a & ~b).match(m)
     assert (~~a).match(m) == a.match(m)
+
+
+_FIELDS = [
+    "performative",
+    "sender",
+    "language",
+    "encoding",
+    "ontology",
+    "protocol",
+    "conversation_id",
+    "reply_with",
+    "in_reply_to",
+    "content",
+]
+
+
+@given(messages, messages, st.sampled_from(_FIELDS))
+def test_a_keyword_template_matches_exactly_when_the_field_is_equal(
+    m: ACLMessage, other: ACLMessage, field: str
+) -> None:
+    template = MessageTemplate(**{field: getattr(m, field)})
+    assert template.match(m)
+    assert template.match(other) == (getattr(other, field) == getattr(m, field))
