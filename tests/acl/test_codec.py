@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agentrt.acl import (
@@ -24,11 +24,13 @@ A = AID("a", "p")
 B = AID("b", "p")
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages)
 def test_json_round_trip_is_exact(msg: ACLMessage) -> None:
     assert loads(dumps(msg)) == msg
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages)
 def test_fipa_round_trip_is_exact(msg: ACLMessage) -> None:
     back = loads(dumps(msg, format="fipa"), format="fipa")
@@ -127,6 +129,7 @@ def test_fipa_errors_name_field_position_and_expectation(
     assert info.value.position is not None
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages)
 def test_truncated_bytes_never_raise_anything_but_decode_errors(msg: ACLMessage) -> None:
     formats: tuple[Format, ...] = ("json", "fipa")
@@ -144,6 +147,7 @@ def test_unknown_format_is_refused() -> None:
         dumps(ACLMessage(Performative.INFORM), format="xml")  # type: ignore[arg-type]
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(st.binary(max_size=200))
 def test_random_bytes_never_raise_anything_but_decode_errors(data: bytes) -> None:
     formats: tuple[Format, ...] = ("json", "fipa")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agentrt.acl import AID, ACLMessage, MessageTemplate, Performative
@@ -95,6 +95,7 @@ templates = st.recursive(
 )
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(templates, templates, messages)
 def test_algebra_is_boolean_logic(a: MessageTemplate, b: MessageTemplate, m: ACLMessage) -> None:
     assert (a & b).match(m) == (a.match(m) and b.match(m))
@@ -119,6 +120,7 @@ _FIELDS = [
 ]
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages, messages, st.sampled_from(_FIELDS))
 def test_a_keyword_template_matches_exactly_when_the_field_is_equal(
     m: ACLMessage, other: ACLMessage, field: str
