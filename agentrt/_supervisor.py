@@ -102,6 +102,7 @@ async def _drive_root(agent: Agent, behaviour: Behaviour) -> None:
 
 def start_child(agent: Agent, group: asyncio.TaskGroup, behaviour: Behaviour) -> asyncio.Task[None]:
     """Run the sub-behaviour ``behaviour`` to its end as a task of ``group``."""
+    agent._running += 1
     task = spawn(group, _drive_child(agent, behaviour), name=f"{agent.aid}/{behaviour.name}")
     agent._track(task)
     return task
@@ -111,6 +112,7 @@ async def _drive_child(agent: Agent, behaviour: Behaviour) -> None:
     try:
         await drive(agent, behaviour)
     finally:
+        agent._running -= 1
         agent._untrack()
 
 

@@ -130,10 +130,14 @@ class ParallelBehaviour(_Composite):
                         if other is not child:
                             other.kill()
 
-        async with asyncio.TaskGroup() as group:
-            for child in children:
-                task = _supervisor.start_child(agent, group, child)
-                task.add_done_callback(lambda _, c=child: ended(c))  # type: ignore[misc]
+        agent._blocked += 1  # this task only waits for its children (they count themselves)
+        try:
+            async with asyncio.TaskGroup() as group:
+                for child in children:
+                    task = _supervisor.start_child(agent, group, child)
+                    task.add_done_callback(lambda _, c=child: ended(c))  # type: ignore[misc]
+        finally:
+            agent._blocked -= 1
         if self.when is When.ANY and self.first_ended is not None:
             self.exit_code = self.first_ended.exit_code
         else:

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import asyncio
+
 import pytest
 
 from agentrt import (
     WHEN_ALL,
     WHEN_ANY,
+    AgentState,
     Behaviour,
     Container,
     CyclicBehaviour,
@@ -354,3 +357,30 @@ async def test_parallel_when_all_reports_a_failed_child(container: Container) ->
     await par.wait_ended()
     assert log == [("ok", 2.0)] and ok.error is None
     assert par.exit_code == Behaviour.FAILED and par.error is None
+
+
+async def test_an_agent_is_waiting_only_when_every_parallel_child_is_blocked(
+    container: Container,
+) -> None:
+    class Listen(CyclicBehaviour):
+        async def run(self) -> None:
+            await self.receive()
+
+    gate = asyncio.Event()
+
+    class Busy(OneShotBehaviour):
+        async def run(self) -> None:
+            await gate.wait()  # not a receive or a clock sleep: the agent is working
+
+    par = ParallelBehaviour(when=WHEN_ALL)
+    par.add_sub_behaviour(Listen())
+    busy = Busy()
+    par.add_sub_behaviour(busy)
+    agent = await container.start(Host("a", par))
+    await container.clock.sleep(1.0)
+    states = [agent.state]
+    gate.set()
+    await busy.wait_ended()
+    await container.clock.sleep(1.0)
+    states.append(agent.state)
+    assert states == [AgentState.ACTIVE, AgentState.WAITING]
