@@ -12,6 +12,7 @@ import structlog
 
 from agentrt import _supervisor
 from agentrt._exceptions import AgentStateError
+from agentrt._latch import Latch
 from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.template import MessageTemplate
@@ -26,6 +27,8 @@ if TYPE_CHECKING:
     from agentrt.clock import Clock
 
 __all__ = ["Agent"]
+
+_NO_ARGUMENTS: Mapping[str, object] = MappingProxyType({})
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,6 +63,10 @@ class Agent:
     All methods are called on the container's event loop.
     """
 
+    takedown_timeout: float = 10.0
+    """Seconds (on the container's clock) :meth:`takedown` may take before it is cut
+    short, so one stuck agent cannot hang its container's shutdown."""
+
     def __init__(self, name: str, *, mailbox_size: int = 1000, **arguments: object) -> None:
         """Create an agent (not yet started).
 
@@ -69,9 +76,13 @@ class Agent:
             **arguments: free start-up arguments, read back as :attr:`arguments`.
         """
         self._aid = AID(name)
-        self.arguments: Mapping[str, object] = MappingProxyType(dict(arguments))
+        self.arguments: Mapping[str, object] = (
+            MappingProxyType(dict(arguments)) if arguments else _NO_ARGUMENTS
+        )
         self._state = AgentState.INITIATED
-        self._mailbox = Mailbox(mailbox_size, on_drop=self._log_drop)
+        self._mailbox = Mailbox(
+            mailbox_size, on_drop=self._log_drop, on_template_error=self._log_template_error
+        )
         self._behaviours: list[Behaviour] = []
         self._pending: list[Behaviour] = []
         self._group: asyncio.TaskGroup | None = None
@@ -80,19 +91,14 @@ class Agent:
         self._running = 0
         self._blocked = 0
         self._control = asyncio.Event()
-        self._resumed = asyncio.Event()
-        self._resumed.set()
-        self._finished = asyncio.Event()
+        self._resumed = Latch(True)
+        self._finished = Latch()
         self._delete_requested = False
         self._published = AgentState.ACTIVE
         self._host: _Host | None = None
-        self.log: structlog.typing.FilteringBoundLogger = structlog.get_logger(
-            "agentrt.agent"
-        ).bind(agent=name)
-        self.ams = AgentAMS(self)
-        """The white pages, as this agent sees them."""
-        self.df = AgentDF(self)
-        """The yellow pages, as this agent sees them."""
+        self._log: structlog.typing.FilteringBoundLogger | None = None
+        self._ams: AgentAMS | None = None
+        self._df: AgentDF | None = None
 
     # ------------------------------------------------------------------ hooks
 
@@ -108,6 +114,33 @@ class Agent:
     def aid(self) -> AID:
         """The agent's identifier (``name@platform`` once started)."""
         return self._aid
+
+    @property
+    def log(self) -> structlog.typing.FilteringBoundLogger:
+        """A structlog logger bound to this agent (``agent="name@platform"``).
+
+        Bound on first use, so agents that never log cost no logger.
+        """
+        log = self._log
+        if log is None:
+            log = self._log = structlog.get_logger("agentrt.agent").bind(agent=str(self._aid))
+        return log
+
+    @property
+    def ams(self) -> AgentAMS:
+        """The white pages, as this agent sees them."""
+        ams = self._ams
+        if ams is None:
+            ams = self._ams = AgentAMS(self)
+        return ams
+
+    @property
+    def df(self) -> AgentDF:
+        """The yellow pages, as this agent sees them."""
+        df = self._df
+        if df is None:
+            df = self._df = AgentDF(self)
+        return df
 
     @property
     def name(self) -> str:
@@ -205,7 +238,7 @@ class Agent:
         transport = self._require_transport()
         me = self._aid
         if msg.sender is None:
-            msg = msg.replace(sender=me)
+            msg = msg.with_sender(me)
         receivers = msg.receivers
         if not receivers:
             raise ValueError("send: the message has no receivers")
@@ -284,11 +317,12 @@ class Agent:
             raise AgentStateError(f"agent {self.aid} was started before")
         self._aid = AID(self._aid.name, platform)
         self._host = _Host(transport, clock, container, forget)
-        self.log = self.log.bind(agent=str(self._aid))
+        self._log = None
 
     def _detach(self) -> None:
         self._host = None
         self._aid = AID(self._aid.name)
+        self._log = None
 
     def _require_host(self) -> _Host:
         host = self._host
@@ -300,8 +334,13 @@ class Agent:
         return self._require_host().transport
 
     def _track(self, task: asyncio.Task[None]) -> None:
+        """Count ``task`` as the agent's until it calls :meth:`_untrack` at its end."""
         self._tasks.add(task)
-        task.add_done_callback(self._tasks.discard)
+
+    def _untrack(self) -> None:
+        task = asyncio.current_task()
+        if task is not None:
+            self._tasks.discard(task)
 
     def _open(self, group: asyncio.TaskGroup) -> None:
         self._group = group
@@ -317,6 +356,15 @@ class Agent:
         if behaviour in self._behaviours:
             self._behaviours.remove(behaviour)
             self._drop_route(behaviour)
+
+    async def _wait_resumed(self) -> None:
+        """Return at once unless suspended; then when resumed (or deletion is asked)."""
+        if self._state is AgentState.SUSPENDED:
+            await self._resumed.wait()
+
+    def _may_step_now(self) -> bool:
+        """Whether a behaviour may take a step without waiting (not suspended or deleted)."""
+        return self._state is not AgentState.SUSPENDED and not self._delete_requested
 
     async def _checkpoint(self) -> bool:
         """Between steps: yield, wait out a suspension; False once deletion is asked."""
@@ -358,12 +406,17 @@ class Agent:
         """Takedown, leave the pages, close the inbox; exactly once."""
         self._group = None
         self._delete_requested = True
-        if run_takedown:
+        host = self._host
+        if run_takedown and host is not None:
+            clock = host.clock
+            deadline = clock.now() + self.takedown_timeout
             try:
-                await self.takedown()
+                async with _supervisor.MoveOnAt(clock, deadline) as scope:
+                    await self.takedown()
+                if scope.cancelled_caught:
+                    self.log.error("takedown timed out", seconds=self.takedown_timeout)
             except Exception as exc:
                 self.log.error("takedown failed", exc_info=exc)
-        host = self._host
         if host is not None:
             try:
                 await host.transport.unbind(self._aid)
@@ -382,6 +435,9 @@ class Agent:
             performative=msg.performative.value,
             sender=str(msg.sender),
         )
+
+    def _log_template_error(self, template: MessageTemplate, exc: Exception) -> None:
+        self.log.error("message template raised", template=repr(template), exc_info=exc)
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.aid} {self.state.name}>"

@@ -66,6 +66,8 @@ class ACLMessage:
     user_params: Mapping[str, str] = field(default_factory=lambda: _EMPTY)
 
     def __post_init__(self) -> None:
+        if type(self.performative) is not Performative:
+            object.__setattr__(self, "performative", Performative(self.performative))
         if type(self.receivers) is not tuple:
             object.__setattr__(self, "receivers", _aid_tuple(self.receivers))
         if type(self.reply_to) is not tuple:
@@ -93,6 +95,25 @@ class ACLMessage:
     def replace(self, **changes: object) -> ACLMessage:
         """Return a copy with ``changes`` applied (field names as keywords)."""
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
+
+    def with_sender(self, sender: AID) -> ACLMessage:
+        """Return a copy sent by ``sender`` (the fast path of ``replace(sender=...)``)."""
+        return ACLMessage(
+            self.performative,
+            sender,
+            self.receivers,
+            self.reply_to,
+            self.content,
+            self.language,
+            self.encoding,
+            self.ontology,
+            self.protocol,
+            self.conversation_id,
+            self.reply_with,
+            self.in_reply_to,
+            self.reply_by,
+            self.user_params,
+        )
 
     def create_reply(
         self, performative: Performative, content: Content | None = None, **overrides: object
