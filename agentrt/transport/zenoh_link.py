@@ -457,4 +457,3 @@ def _raw(sample: zenoh.Sample) -> RawSample:
         payload=sample.payload.to_bytes(),
         deleted=sample.kind == zenoh.SampleKind.DELETE,
     )
-

@@ -27,7 +27,7 @@ import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import final
+from typing import Final, final
 
 from agentrt.acl import codec
 from agentrt.acl._exceptions import ACLDecodeError
@@ -42,6 +42,9 @@ from agentrt.transport.zenoh_link import RawSample, SampleStream, ZenohLink
 __all__ = ["TransportState", "ZenohTransport", "ZenohTransportStats"]
 
 _log = logging.getLogger(__name__)
+
+LIVENESS_WINDOW_S: Final = 0.5
+"""How long ``send`` asks the platform about a receiver its view does not have."""
 
 
 @final
@@ -226,10 +229,11 @@ class ZenohTransport:
     async def send(self, msg: ACLMessage) -> tuple[AID, ...]:
         """Put ``msg`` on each receiver's inbox (or once on the sender's outbox in radio mode).
 
-        A receiver counts as live when this transport's view of the AMS has it.
-        The view is settled when the session opens and follows every join and
-        leave after that; zenoh would not route a put to an agent whose
-        declarations this session has not seen anyway.
+        A receiver counts as live when this transport's view of the AMS has it,
+        or else when a liveliness query finds its token (it joined so recently
+        that the view has not heard yet). The answer to that query comes from the
+        receiver's session after its inbox declaration, so the put that follows
+        is routed to it.
 
         Returns:
             The receivers with no live agent on their platform; nothing is sent to them.
@@ -247,7 +251,9 @@ class ZenohTransport:
         for receiver in msg.receivers:
             if receiver.platform not in (None, platform):
                 missing.append(receiver)  # one transport reaches one platform
-            elif view.is_live(receiver.name):
+            elif view.is_live(receiver.name) or await link.is_live(
+                receiver.name, window_s=LIVENESS_WINDOW_S
+            ):
                 live.append(receiver.name)
             else:
                 missing.append(receiver)
