@@ -22,8 +22,9 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Coroutine, Sequence
 from pathlib import Path
+from typing import TypeVar
 
 import zenoh
 
@@ -42,12 +43,31 @@ from agentrt.transport.zenoh_bridge import LoopBridge  # noqa: E402
 from agentrt.transport.zenoh_config import ZenohSettings, open_session  # noqa: E402
 from agentrt.transport.zenoh_transport import ZenohTransport  # noqa: E402
 
+T = TypeVar("T")
+
 PAYLOAD = b"x" * 200
 SPADE_RTT_MEDIAN_MS = 2.2
 SPADE_RTT_P99_MS = 3.8
 TARGET_RTT_MS = 0.5
 TARGET_MSGS_PER_S = 50_000
 SPADE_MSGS_PER_S = 2_700
+
+
+def run_loop(coro: Coroutine[object, object, T], loop: str) -> T:
+    """Run ``coro`` on the standard asyncio loop or on uvloop's."""
+    if loop == "uvloop":
+        import uvloop
+
+        return uvloop.run(coro)
+    return asyncio.run(coro)
+
+
+def uvloop_available() -> bool:
+    try:
+        import uvloop  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def free_port() -> int:
@@ -72,12 +92,12 @@ def settings(listen: str | None, connect: str | None) -> ZenohSettings:
 
 
 # -- raw zenoh-python, echo side (child process) --------------------------------
-def raw_echo(connect: str, use_asyncio: bool) -> int:
+def raw_echo(connect: str, use_asyncio: bool, loop: str) -> int:
     """Echo every ping on ``bench/pong``; count ``bench/flood`` and report on ``bench/done``."""
     session = open_session(settings(None, connect))
     try:
         if use_asyncio:
-            asyncio.run(_raw_echo_async(session))
+            run_loop(_raw_echo_async(session), loop)
         else:
             _raw_echo_blocking(session)
     finally:
@@ -149,7 +169,9 @@ async def _raw_echo_async(session: zenoh.Session) -> None:
 
 
 # -- raw zenoh-python, driving side (this process) ------------------------------
-def raw_run(use_asyncio: bool, round_trips: int, messages: int) -> dict[str, float]:
+def raw_run(
+    use_asyncio: bool, round_trips: int, messages: int, loop: str = "asyncio"
+) -> dict[str, float]:
     """Start an echo child, measure RTT and one-way throughput, stop it."""
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
@@ -161,12 +183,12 @@ def raw_run(use_asyncio: bool, round_trips: int, messages: int) -> dict[str, flo
         )
         child = subprocess.Popen(  # noqa: ASYNC220 (the benchmark starts one child)
             [sys.executable, __file__, "--role", "raw-echo", "--connect", endpoint]
-            + (["--asyncio"] if use_asyncio else [])
+            + (["--asyncio", "--loop", loop] if use_asyncio else [])
         )
         ready.handler.recv()
         ready.undeclare()
         if use_asyncio:
-            return asyncio.run(_raw_drive_async(session, round_trips, messages))
+            return run_loop(_raw_drive_async(session, round_trips, messages), loop)
         return _raw_drive_blocking(session, round_trips, messages)
     finally:
         session.close()
@@ -259,22 +281,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--role", default="drive", help=argparse.SUPPRESS)
     parser.add_argument("--connect", default=None, help=argparse.SUPPRESS)
     parser.add_argument("--asyncio", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--loop", default="asyncio", help=argparse.SUPPRESS)
     parser.add_argument("--round-trips", type=int, default=2000)
     parser.add_argument("--messages", type=int, default=100_000)
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     args = parser.parse_args(argv)
     if args.role == "raw-echo":
-        return raw_echo(args.connect, args.asyncio)
+        return raw_echo(args.connect, args.asyncio, args.loop)
     if args.role == "acl-echo":
         profile = os.environ.get("AGENTRT_BENCH_PROFILE")  # a file: profile the echo side
         if profile:
             import cProfile
 
             with cProfile.Profile() as profiler:
-                code = asyncio.run(acl_echo(args.connect, args.messages))
+                code = run_loop(acl_echo(args.connect, args.messages), args.loop)
             profiler.dump_stats(profile)
             return code
-        return asyncio.run(acl_echo(args.connect, args.messages))
+        return run_loop(acl_echo(args.connect, args.messages), args.loop)
 
     results: dict[str, dict[str, float]] = {}
     results["raw zenoh-python, blocking recv"] = raw_run(False, args.round_trips, args.messages)
@@ -282,13 +305,36 @@ def main(argv: Sequence[str] | None = None) -> int:
     results["agentrt ACL, two agent processes"] = asyncio.run(
         acl_run(args.round_trips, args.messages)
     )
+    if uvloop_available():  # measured to weigh proposing uvloop as a dependency
+        results["raw zenoh-python, uvloop hand-off"] = raw_run(
+            True, args.round_trips, args.messages, "uvloop"
+        )
+        results["agentrt ACL, uvloop"] = run_loop(
+            acl_run(args.round_trips, args.messages, "uvloop"), "uvloop"
+        )
     if args.json:
         print(json.dumps(results))
         return 0
     for name, row in results.items():
         print_row(name, row)
     report_ratios(results)
+    report_uvloop(results)
     return 0
+
+
+def report_uvloop(results: dict[str, dict[str, float]]) -> None:
+    if "agentrt ACL, uvloop" not in results:
+        print("uvloop not installed: its rows are skipped")
+        return
+    std, uv = results["agentrt ACL, two agent processes"], results["agentrt ACL, uvloop"]
+    raw_uv = results["raw zenoh-python, uvloop hand-off"]
+    rtt_share = uv["median_ms"] / std["median_ms"]
+    vs_raw = uv["median_ms"] / raw_uv["median_ms"]
+    rate_share = uv["msgs_per_s"] / std["msgs_per_s"]
+    print(
+        f"uvloop: agentrt RTT median {uv['median_ms']:.3f} ms = {rtt_share:.2f} of the standard"
+        f" loop's, {vs_raw:.2f}x raw uvloop; one-way {rate_share:.2f}x the standard loop's"
+    )
 
 
 def report_ratios(results: dict[str, dict[str, float]]) -> None:
@@ -412,7 +458,7 @@ class DriverAgent(Agent):
         self.add_behaviour(self.driver)
 
 
-async def acl_run(round_trips: int, messages: int) -> dict[str, float]:
+async def acl_run(round_trips: int, messages: int, loop: str = "asyncio") -> dict[str, float]:
     """Start the echo agent's process, drive it from an agent here, stop it."""
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     transport = ZenohTransport(settings=settings(endpoint, None), platform="bench")
@@ -429,6 +475,8 @@ async def acl_run(round_trips: int, messages: int) -> dict[str, float]:
                 endpoint,
                 "--messages",
                 str(messages),
+                "--loop",
+                loop,
             ]
         )
         async for event in events:
