@@ -123,3 +123,14 @@ async def test_garbage_on_an_inbox_is_logged_and_good_messages_get_through(
     _, stderr = await asyncio.to_thread(echo.communicate)
     assert echo.returncode == 0
     assert stderr.decode().count("dropping an undecodable message on agentrt/it/inbox/echo") == 3
+
+
+async def test_a_second_agent_with_a_live_name_is_refused(
+    processes: Processes, tester: Hub
+) -> None:
+    processes.agent("unique", "EchoAgent")
+    await tester.wait_live("unique")
+    second = processes.agent("unique", "EchoAgent")
+    _, stderr = await asyncio.to_thread(second.communicate, None, 60)
+    assert second.returncode == 1
+    assert "agent name unique@it is already in use by a live agent" in stderr.decode()
