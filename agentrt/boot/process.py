@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any, final
 
 from agentrt.agent import Agent
-from agentrt.boot.stopping import stop_requested
+from agentrt.boot.stopping import stop_requested, wait_first
 from agentrt.container import Container
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_transport import ZenohTransport
@@ -113,11 +113,7 @@ async def run_agents(
         async with Container(platform=platform, transport=transport, name=name) as container:
             for agent in agents:
                 await container.start(agent)
-            ended = asyncio.ensure_future(container.wait())
-            stopped = asyncio.ensure_future(stop.wait())
-            await asyncio.wait({ended, stopped}, return_when=asyncio.FIRST_COMPLETED)
-            for waiter in (ended, stopped):
-                waiter.cancel()
+            await wait_first(container.wait(), stop.wait())
         return 0
     except Exception as error:
         _report(f"agentrt agent: {type(error).__name__}: {error}")

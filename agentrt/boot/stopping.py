@@ -13,8 +13,9 @@ import contextlib
 import os
 import signal
 import sys
+from collections.abc import Awaitable
 
-__all__ = ["stop_requested"]
+__all__ = ["stop_requested", "wait_first"]
 
 
 def stop_requested(*, watch_stdin: bool = False) -> asyncio.Event:
@@ -46,3 +47,25 @@ def stop_requested(*, watch_stdin: bool = False) -> asyncio.Event:
             os.set_blocking(fd, False)
             loop.add_reader(fd, on_readable)
     return event
+
+
+async def wait_first(*waits: Awaitable[object]) -> None:
+    """Return as soon as one of ``waits`` completes; the others are cancelled.
+
+    Structured: every wait runs in a task group that this call enters and leaves,
+    so none outlives it. An exception from a wait propagates (unwrapped).
+    """
+    first = asyncio.Event()
+
+    async def watch(wait: Awaitable[object]) -> None:
+        await wait
+        first.set()
+
+    try:
+        async with asyncio.TaskGroup() as group:
+            tasks = [group.create_task(watch(wait)) for wait in waits]
+            await first.wait()
+            for task in tasks:
+                task.cancel()
+    except BaseExceptionGroup as group_error:
+        raise group_error.exceptions[0] from None

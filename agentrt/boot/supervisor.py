@@ -10,7 +10,8 @@ after a grace period), so no process outlives the boot.
 Children get a pipe on stdin that they never write to; when it reaches EOF the
 boot is gone (even after SIGKILL), and they shut down by themselves.
 
-This is the only module of agentrt that calls ``asyncio.create_task``.
+Of :mod:`agentrt.boot`, only this module creates tasks: one per child
+process (its exit watcher) and one for the AMS view, all ended by :meth:`Supervisor.run`.
 """
 
 from __future__ import annotations

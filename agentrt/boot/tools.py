@@ -25,7 +25,7 @@ from agentrt.acl._exceptions import ACLDecodeError
 from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
-from agentrt.boot.stopping import stop_requested
+from agentrt.boot.stopping import stop_requested, wait_first
 from agentrt.state import AgentState
 from agentrt.transport.base import undeliverable
 from agentrt.transport.directory import AMSEntry
@@ -187,26 +187,26 @@ async def sniff(
     stop = stop_requested()
     link = await ZenohLink.open(settings, platform)
     try:
-        samples: asyncio.Queue[RawSample] = asyncio.Queue()
-        for kind in ("inbox", "outbox"):
-            link.subscribe(link.keys.all(kind)).set_handler(samples.put_nowait)
-        ready()
         seen = 0
-        stopper = asyncio.ensure_future(stop.wait())
-        while count is None or seen < count:
-            getter = asyncio.ensure_future(samples.get())
-            done, _ = await asyncio.wait({getter, stopper}, return_when=asyncio.FIRST_COMPLETED)
-            if getter not in done:
-                getter.cancel()
-                break
-            sample = getter.result()
+        enough = asyncio.Event()
+
+        def show(sample: RawSample) -> None:
+            nonlocal seen
+            if count is not None and seen >= count:
+                return
             seen += 1
             kind = ":".join(sample.key.split("/")[2:4])
             try:
                 write(_line(codec.loads(sample.payload), kind, fmt))
             except ACLDecodeError as error:
                 write(_garbage(sample, error, fmt))
-        stopper.cancel()
+            if count is not None and seen >= count:
+                enough.set()
+
+        for kind in ("inbox", "outbox"):
+            link.subscribe(link.keys.all(kind)).set_handler(show)
+        ready()
+        await wait_first(stop.wait(), enough.wait())
         return 0
     finally:
         link.close()

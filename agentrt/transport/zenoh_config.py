@@ -119,23 +119,6 @@ class ZenohSettings:
             conf.insert_json5("connect/timeout_ms", json.dumps(self.connect_timeout_ms))
         return conf
 
-    def to_args(self) -> list[str]:
-        """These settings as ``agentrt`` command-line options, for child processes.
-
-        The password is never put on a command line (other users can read argv):
-        the parent passes it in the ``AGENTRT_ZENOH_PASSWORD`` environment variable.
-        """
-        args = ["--mode", self.mode]
-        for endpoint in self.connect:
-            args += ["--connect", endpoint]
-        for endpoint in self.listen:
-            args += ["--listen", endpoint]
-        if self.multicast_scouting:
-            args.append("--scouting")
-        if self.user is not None:
-            args += ["--user", self.user]
-        return args
-
 
 def open_session(settings: ZenohSettings) -> zenoh.Session:
     """Open a zenoh session; the caller owns it and must ``close()`` it on every path.

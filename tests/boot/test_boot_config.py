@@ -97,3 +97,20 @@ def test_toml_syntax_errors_give_the_line(tmp_path: Path) -> None:
 def test_a_missing_file_is_reported(tmp_path: Path) -> None:
     with pytest.raises(BootConfigError, match="nope.toml: cannot read"):
         load_boot_config(tmp_path / "nope.toml")
+
+
+async def test_wait_first_returns_on_the_first_and_cancels_the_rest() -> None:
+    import asyncio
+
+    from agentrt.boot.stopping import wait_first
+
+    never = asyncio.Event()
+    soon = asyncio.Event()
+    soon.set()
+    await wait_first(never.wait(), soon.wait())
+    with pytest.raises(KeyError):
+        await wait_first(never.wait(), _raise_key_error())
+
+
+async def _raise_key_error() -> None:
+    raise KeyError("boom")

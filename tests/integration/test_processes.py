@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import json
 import signal
+import subprocess
 
 import pytest
 
@@ -134,3 +135,34 @@ async def test_a_second_agent_with_a_live_name_is_refused(
     _, stderr = await asyncio.to_thread(second.communicate, None, 60)
     assert second.returncode == 1
     assert "agent name unique@it is already in use by a live agent" in stderr.decode()
+
+
+async def test_sniff_prints_every_message_as_it_passes(processes: Processes, tester: Hub) -> None:
+    processes.agent("echo", "EchoAgent")
+    await tester.wait_live("echo")
+    sniff = processes.agentrt(
+        "sniff",
+        "--count",
+        "3",
+        "--format",
+        "json",
+        "--platform",
+        PLATFORM,
+        "--connect",
+        processes.endpoint,
+        stdout=subprocess.PIPE,
+    )
+    assert sniff.stderr is not None
+    ready = await asyncio.to_thread(sniff.stderr.readline)
+    assert ready.startswith(b"sniffing platform")
+    link = await tester.transport._get_link(None)
+    await tester.transport.send(request(tester, "echo", "watched"))
+    link.put(link.keys.inbox("echo"), b"not json")
+    await tester.inbox.get()
+    out, _ = await asyncio.to_thread(sniff.communicate, None, 60)
+    assert sniff.returncode == 0
+    lines = [json.loads(line) for line in out.splitlines()]
+    by_via = {line.get("via", line.get("key")): line for line in lines}
+    assert by_via["inbox:echo"]["message"]["performative"] == "request"
+    assert by_via["inbox:tester"]["message"]["performative"] == "inform"
+    assert "error" in by_via["agentrt/it/inbox/echo"]

@@ -25,7 +25,6 @@ def test_settings_become_the_zenoh_config_keys() -> None:
     assert json.loads(conf.get_json("scouting/multicast/enabled")) is False
     assert json.loads(conf.get_json("transport/auth/usrpwd/user")) == "alice"
     assert "secret" not in repr(settings)
-    assert "secret" not in " ".join(settings.to_args())
 
 
 def test_a_config_file_is_loaded_first_and_the_fields_override_it(tmp_path: Path) -> None:
