@@ -1,0 +1,234 @@
+"""The engine shared by FIPA-Request, Request-When and Query (JADE's AchieveRE).
+
+Initiator sends the act; each responder answers AGREE, REFUSE or
+NOT_UNDERSTOOD, or skips the AGREE step and answers with the result at once;
+after an AGREE the result (an INFORM kind, or FAILURE) follows.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Awaitable, Callable, Collection
+from dataclasses import dataclass
+from typing import final
+
+from agentrt.acl.aid import AID
+from agentrt.acl.message import ACLMessage
+from agentrt.acl.performative import Performative
+from agentrt.protocols._exceptions import ProtocolError
+from agentrt.protocols.conversation import Initiator, Responder
+from agentrt.protocols.timebase import TimeBase
+
+__all__ = ["AchieveResult", "RequestHandler", "ResultHandler"]
+
+P = Performative
+
+RequestHandler = Callable[[ACLMessage], Awaitable[ACLMessage | None]]
+"""A responder's first answer to a request: AGREE, REFUSE, NOT_UNDERSTOOD, or
+``None`` (no AGREE step: go straight to the result)."""
+
+ResultHandler = Callable[[ACLMessage], Awaitable[ACLMessage]]
+"""A responder's result for a request it did not refuse (an INFORM kind or FAILURE)."""
+
+_RESPONSES = frozenset({P.AGREE, P.REFUSE, P.NOT_UNDERSTOOD})
+
+
+@final
+@dataclass(frozen=True, slots=True)
+class AchieveResult:
+    """How a Request, Request-When or Query conversation ended.
+
+    Every message appears once, in arrival order. A responder is in exactly
+    one of ``refused``, ``not_understood``, ``informs``, ``failures`` or
+    ``timed_out`` (``agreed`` is the extra record of the AGREE step).
+
+    Attributes:
+        conversation_id: the conversation.
+        agreed: the AGREE messages.
+        refused: the REFUSE messages.
+        not_understood: the NOT_UNDERSTOOD messages.
+        informs: the results (INFORM, or INFORM-IF / INFORM-REF for queries).
+        failures: the FAILURE messages (including the platform's "agent not
+            found").
+        timed_out: responders that missed a deadline (the response or the result).
+        late: replies that came after their deadline, ignored.
+        unexpected: messages that fit no step, answered NOT_UNDERSTOOD.
+    """
+
+    conversation_id: str
+    agreed: tuple[ACLMessage, ...]
+    refused: tuple[ACLMessage, ...]
+    not_understood: tuple[ACLMessage, ...]
+    informs: tuple[ACLMessage, ...]
+    failures: tuple[ACLMessage, ...]
+    timed_out: tuple[AID, ...]
+    late: tuple[ACLMessage, ...]
+    unexpected: tuple[ACLMessage, ...]
+
+
+class _AchieveInitiator(Initiator[AchieveResult]):
+    """Sends one act to its receivers and collects responses and results."""
+
+    _acts: dict[Performative, str]  # the acts this class sends, with their protocol
+    _results: frozenset[Performative]
+
+    def __init__(
+        self,
+        message: ACLMessage,
+        *,
+        timeout: float | None,
+        result_timeout: float | None,
+        time_base: TimeBase | None,
+        name: str | None,
+    ) -> None:
+        protocol = self._acts.get(message.performative)
+        if protocol is None:
+            acts = ", ".join(sorted(p.value for p in self._acts))
+            raise ProtocolError(
+                f"{type(self).__name__}: performative: expected one of {acts}, "
+                f"got {message.performative.value}"
+            )
+        if not message.receivers:
+            raise ProtocolError(f"{type(self).__name__}: receivers: expected at least one")
+        if message.reply_by is None and timeout is None:
+            raise ProtocolError(
+                f"{type(self).__name__}: give a timeout or a reply_by (no conversation waits "
+                "forever)"
+            )
+        super().__init__(
+            protocol=protocol,
+            conversation_id=message.conversation_id,
+            time_base=time_base,
+            name=name,
+        )
+        self.message = message
+        self._timeout = timeout
+        self._result_timeout = result_timeout
+        self._result_delay = 0.0
+        self._agreed: list[ACLMessage] = []
+        self._refused: list[ACLMessage] = []
+        self._not_understood: list[ACLMessage] = []
+        self._informs: list[ACLMessage] = []
+        self._failures: list[ACLMessage] = []
+
+    async def _open(self) -> None:
+        msg = self.message
+        deadline = self._deadline(msg.reply_by, self._timeout)
+        self._result_delay = (
+            self._result_timeout
+            if self._result_timeout is not None
+            else max(0.0, deadline - self.clock.now())
+        )
+        token = self._token()
+        self._expect(msg.receivers, token, "response", _RESPONSES | self._results, deadline)
+        await self.send(
+            msg.replace(
+                protocol=self.protocol,
+                conversation_id=self.conversation_id,
+                reply_with=token,
+                reply_by=self.time_base.to_datetime(deadline),
+            )
+        )
+
+    async def _take(self, step: str, responder: AID, msg: ACLMessage) -> None:
+        act = msg.performative
+        if act is P.AGREE:
+            self._agreed.append(msg)
+            token = msg.in_reply_to
+            assert token is not None
+            deadline = self.clock.now() + self._result_delay
+            self._expect((responder,), token, "result", self._results, deadline)
+        elif act is P.REFUSE:
+            self._refused.append(msg)
+        elif act is P.NOT_UNDERSTOOD:
+            self._not_understood.append(msg)
+        elif act is P.FAILURE:
+            self._failures.append(msg)
+        else:
+            self._informs.append(msg)
+
+    def _build_result(self) -> AchieveResult:
+        return AchieveResult(
+            conversation_id=self.conversation_id,
+            agreed=tuple(self._agreed),
+            refused=tuple(self._refused),
+            not_understood=tuple(self._not_understood),
+            informs=tuple(self._informs),
+            failures=tuple(self._failures),
+            timed_out=tuple(self._timed_out),
+            late=tuple(self._late),
+            unexpected=tuple(self._unexpected),
+        )
+
+
+class _AchieveResponder(Responder):
+    """Answers each act: optional first response, then the result."""
+
+    _acts: dict[Performative, str]
+    _results: frozenset[Performative]
+
+    def __init__(
+        self,
+        *,
+        on_request: RequestHandler | None,
+        on_result: ResultHandler | None,
+        name: str | None,
+    ) -> None:
+        if on_result is None and type(self).prepare_result is _AchieveResponder.prepare_result:
+            raise ProtocolError(
+                f"{type(self).__name__}: give on_result= or override prepare_result()"
+            )
+        super().__init__(
+            protocols=set(self._acts.values()), performatives=set(self._acts), name=name
+        )
+        self._on_request = on_request
+        self._on_result = on_result
+
+    async def handle_request(self, request: ACLMessage) -> ACLMessage | None:
+        """The first answer: AGREE, REFUSE or NOT_UNDERSTOOD (``None``: no AGREE step).
+
+        Returning an INFORM kind or FAILURE here answers at once, without
+        :meth:`prepare_result`. Default: the ``on_request`` callback, else ``None``.
+        """
+        if self._on_request is not None:
+            return await self._on_request(request)
+        return None
+
+    async def prepare_result(self, request: ACLMessage) -> ACLMessage:
+        """The result for a request not refused: an INFORM kind or FAILURE.
+
+        Default: the ``on_result`` callback. For Request-When, this is where
+        to wait for the condition.
+        """
+        assert self._on_result is not None
+        return await self._on_result(request)
+
+    async def run(self) -> None:
+        """Answer one incoming request."""
+        request = await self.receive()
+        assert request is not None
+        if self._acts.get(request.performative) != request.protocol:
+            await self._reject(
+                request, f"{request.performative.value} does not open {request.protocol}"
+            )
+            return
+        try:
+            first = await self.handle_request(request)
+        except Exception as exc:
+            await self.send(self._failed(request, "handle_request", exc))
+            return
+        if first is not None:
+            reply = self._checked(request, first, _RESPONSES | self._results, "handle_request")
+            await self.send(reply)
+            if reply.performative is not P.AGREE:
+                return
+        try:
+            result: ACLMessage | None = await self.prepare_result(request)
+        except Exception as exc:
+            await self.send(self._failed(request, "prepare_result", exc))
+            return
+        await self.send(self._checked(request, result, self._results, "prepare_result"))
+
+
+def results_of(kinds: Collection[Performative]) -> frozenset[Performative]:
+    """The result acts: ``kinds`` plus FAILURE."""
+    return frozenset(kinds) | {P.FAILURE}
