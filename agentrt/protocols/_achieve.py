@@ -78,6 +78,7 @@ class _AchieveInitiator(Initiator[AchieveResult]):
         timeout: float | None,
         result_timeout: float | None,
         time_base: TimeBase | None,
+        linger: float,
         name: str | None,
     ) -> None:
         protocol = self._acts.get(message.performative)
@@ -98,6 +99,7 @@ class _AchieveInitiator(Initiator[AchieveResult]):
             protocol=protocol,
             conversation_id=message.conversation_id,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
         self.message = message

@@ -171,6 +171,7 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
         decide: Decider | None = None,
         iterated: bool = False,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the call (it goes out when the behaviour runs).
@@ -185,6 +186,8 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
             decide: the decision callback (or override :meth:`decide`).
             iterated: run FIPA-Iterated-Contract-Net (allows :class:`Iterate`).
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
@@ -206,6 +209,7 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
             protocol=ITERATED_CONTRACT_NET if iterated else CONTRACT_NET,
             conversation_id=cfp.conversation_id,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
         self.cfp = cfp

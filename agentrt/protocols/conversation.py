@@ -66,7 +66,13 @@ class Initiator(OneShotBehaviour, Generic[R]):
     callbacks; each runs on the behaviour's task, in the order messages and
     deadlines happen.
 
-    Invariants: the conversation ends when no reply is awaited any more, and
+    A reply that misses its deadline can only be seen while the conversation
+    still listens: during a later step (a Contract Net awaiting its winners),
+    or during ``linger`` seconds after the last step when some responder
+    timed out. Later than that it reaches the agent's unrouted messages.
+
+    Invariants: the conversation ends when no reply is awaited any more (plus
+    ``linger`` when a responder timed out), and
     every awaited reply has a deadline on the container's clock (only a
     running subscription waits until cancelled), so no conversation waits
     forever. The result is built once, when the conversation ends.
@@ -78,10 +84,14 @@ class Initiator(OneShotBehaviour, Generic[R]):
         protocol: str,
         conversation_id: str | None,
         time_base: TimeBase | None,
+        linger: float,
         name: str | None,
     ) -> None:
         """Set up the conversation (subclasses pass their protocol's name)."""
+        if linger < 0:
+            raise ProtocolError(f"linger: expected seconds >= 0, got {linger}")
         super().__init__(name=name)
+        self.linger = linger
         self.protocol = protocol
         self.conversation_id = (
             conversation_id if conversation_id is not None else f"{protocol}-{secrets.token_hex(8)}"
@@ -188,8 +198,19 @@ class Initiator(OneShotBehaviour, Generic[R]):
             else:
                 await self._dispatch(msg)
             await self._progress()
+        if self._timed_out and self.linger > 0:
+            await self._listen_for_late(clock.now() + self.linger)
         self._outcome = self._build_result()
         self._has_outcome = True
+
+    async def _listen_for_late(self, until: float) -> None:
+        """After the last step: take late replies (and strays) until ``until``."""
+        clock = self.clock
+        while (now := clock.now()) < until:
+            msg = await self.receive(until - now)
+            if msg is None:
+                return
+            await self._dispatch(msg)
 
     def _token(self) -> str:
         return f"{self.conversation_id}.{next(self._tokens)}"

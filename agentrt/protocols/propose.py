@@ -65,6 +65,7 @@ class ProposeInitiator(Initiator[ProposeResult]):
         *,
         timeout: float | None = None,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the conversation (it starts when the behaviour runs).
@@ -74,6 +75,8 @@ class ProposeInitiator(Initiator[ProposeResult]):
             timeout: seconds (container clock) for the answers, unless
                 ``proposal.reply_by`` sets the deadline.
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
@@ -94,6 +97,7 @@ class ProposeInitiator(Initiator[ProposeResult]):
             protocol=PROPOSE,
             conversation_id=proposal.conversation_id,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
         self.proposal = proposal

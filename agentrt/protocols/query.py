@@ -44,6 +44,7 @@ class QueryInitiator(_AchieveInitiator):
         timeout: float | None = None,
         result_timeout: float | None = None,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the conversation (it starts when the behaviour runs).
@@ -55,13 +56,20 @@ class QueryInitiator(_AchieveInitiator):
             result_timeout: seconds for the answer after an AGREE (default:
                 as long as the first step had).
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
             ProtocolError: wrong performative, no receivers, or no deadline.
         """
         super().__init__(
-            query, timeout=timeout, result_timeout=result_timeout, time_base=time_base, name=name
+            query,
+            timeout=timeout,
+            result_timeout=result_timeout,
+            time_base=time_base,
+            linger=linger,
+            name=name,
         )
 
 

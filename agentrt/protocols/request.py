@@ -54,6 +54,7 @@ class RequestInitiator(_AchieveInitiator):
         timeout: float | None = None,
         result_timeout: float | None = None,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the conversation (it starts when the behaviour runs).
@@ -66,6 +67,8 @@ class RequestInitiator(_AchieveInitiator):
             result_timeout: seconds for the result after an AGREE (default:
                 as long as the first step had).
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
@@ -76,6 +79,7 @@ class RequestInitiator(_AchieveInitiator):
             timeout=timeout,
             result_timeout=result_timeout,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
 

@@ -86,6 +86,7 @@ class SubscriptionInitiator(Initiator[SubscriptionResult]):
         *,
         timeout: float | None = None,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the subscription (it is sent when the behaviour runs).
@@ -95,6 +96,8 @@ class SubscriptionInitiator(Initiator[SubscriptionResult]):
             timeout: seconds (container clock) for the answer to SUBSCRIBE,
                 unless ``subscribe.reply_by`` sets it, and for the answer to CANCEL.
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
@@ -116,6 +119,7 @@ class SubscriptionInitiator(Initiator[SubscriptionResult]):
             protocol=SUBSCRIBE,
             conversation_id=subscribe.conversation_id,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
         self.subscribe = subscribe
