@@ -233,9 +233,8 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
         assert self._decide is not None
         return await self._decide(round)
 
-    async def on_timeout(self, responders: tuple[AID, ...]) -> None:
-        """Records proposal-step timeouts for the round; override to add your own (call super)."""
-        if self._collecting:
+    def _missed(self, step: str, responders: tuple[AID, ...]) -> None:
+        if step == "propose":
             self._round_timed_out.extend(responders)
 
     async def _open(self) -> None:

@@ -124,9 +124,14 @@ class Initiator(OneShotBehaviour, Generic[R]):
         """Wait for the conversation to end and return its result.
 
         Raises:
+            ProtocolError: when it was never added to an agent (it would never end).
             ConversationFailedError: when it ended without one (a hook raised,
                 it was killed, or the agent was deleted).
         """
+        if self._agent is None:
+            raise ProtocolError(
+                f"conversation {self.conversation_id} was never started: call start(agent)"
+            )
         await self.wait_ended()
         if not self._has_outcome:
             error = ConversationFailedError(
@@ -172,6 +177,9 @@ class Initiator(OneShotBehaviour, Generic[R]):
 
     async def _progress(self) -> None:
         """Called after every event; moves the conversation to its next step."""
+
+    def _missed(self, step: str, responders: tuple[AID, ...]) -> None:
+        """Record that ``responders`` missed the deadline of ``step`` (before ``on_timeout``)."""
 
     def _build_result(self) -> R:
         raise NotImplementedError
@@ -250,18 +258,22 @@ class Initiator(OneShotBehaviour, Generic[R]):
 
     async def _expire_due(self) -> None:
         now = self.clock.now()
-        due = [k for k, e in self._expected.items() if e.deadline <= now]
+        due = [(k, e.step) for k, e in self._expected.items() if e.deadline <= now]
         if not due:
             return
-        responders = tuple(dict.fromkeys(aid for aid, _ in due))
-        for key in due:
+        by_step: dict[str, list[AID]] = {}
+        for key, step in due:
             self._close(key)
+            by_step.setdefault(step, []).append(key[0])
+        responders = tuple(dict.fromkeys(key[0] for key, _ in due))
         self._timed_out.extend(r for r in responders if r not in self._timed_out)
         self.agent.log.info(
             "responders timed out",
             conversation=self.conversation_id,
             responders=[str(r) for r in responders],
         )
+        for step, missing in by_step.items():
+            self._missed(step, tuple(missing))
         await self.on_timeout(responders)
 
     async def _dispatch(self, msg: ACLMessage) -> None:

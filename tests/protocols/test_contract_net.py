@@ -158,10 +158,14 @@ async def test_silent_responders_time_out_at_the_proposal_deadline(
         assert round.timed_out == (aid("mute"),)
         return await cheapest(round)
 
-    result = await run(
-        container, ContractNetInitiator(cfp("a", "mute"), timeout=2.0, decide=decide)
-    )
-    assert decided_at == [2.0]
+    told: list[tuple[AID, ...]] = []
+
+    class Watching(ContractNetInitiator):
+        async def on_timeout(self, responders: tuple[AID, ...]) -> None:
+            told.append(responders)  # no super() call needed
+
+    result = await run(container, Watching(cfp("a", "mute"), timeout=2.0, decide=decide))
+    assert decided_at == [2.0] and told == [(aid("mute"),)]
     assert result.timed_out == (aid("mute"),)
     assert senders(result.informs) == ["a"]
 

@@ -322,3 +322,8 @@ async def test_result_raises_when_the_conversation_could_not_end(
     killed.kill()
     with pytest.raises(ConversationFailedError, match="ended without a result"):
         await killed.result()
+
+
+async def test_result_of_an_initiator_never_started_is_an_error_not_a_hang() -> None:
+    with pytest.raises(ProtocolError, match="never started"):
+        await RequestInitiator(request("a"), timeout=1).result()
