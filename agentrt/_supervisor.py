@@ -42,6 +42,49 @@ async def wait_or_deadline(future: asyncio.Future[None], clock: Clock, deadline:
     return future.done()
 
 
+class MoveOnAt:
+    """Cancel the enclosed block when ``clock`` reaches ``deadline``; carry on after it.
+
+    Like trio's ``move_on_at`` on the container's clock: after the block,
+    :attr:`cancelled_caught` tells whether the deadline cut it short. Only the
+    cancellation this scope caused is swallowed; any other propagates. Entered
+    and exited in the same task.
+    """
+
+    def __init__(self, clock: Clock, deadline: float) -> None:
+        self._clock = clock
+        self._deadline = deadline
+        self._task: asyncio.Task[object] | None = None
+        self._timer: asyncio.Future[None] | None = None
+        self._fired = False
+        self.cancelled_caught = False
+
+    async def _fire(self) -> None:
+        await self._clock.sleep_until(self._deadline)
+        assert self._task is not None
+        self._fired = True
+        self._task.cancel()
+
+    async def __aenter__(self) -> MoveOnAt:
+        self._task = asyncio.current_task()
+        self._timer = asyncio.ensure_future(self._fire())
+        return self
+
+    async def __aexit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: object,
+    ) -> bool:
+        assert self._timer is not None and self._task is not None
+        if not self._timer.done():
+            self._timer.cancel()
+        if self._fired and self._task.uncancel() == 0 and exc_type is asyncio.CancelledError:
+            self.cancelled_caught = True
+            return True
+        return False
+
+
 def start_behaviour(agent: Agent, group: asyncio.TaskGroup, behaviour: Behaviour) -> None:
     """Run the root ``behaviour`` to its end as a task of ``group``."""
     agent._behaviour_started()
@@ -53,14 +96,22 @@ async def _drive_root(agent: Agent, behaviour: Behaviour) -> None:
     try:
         await drive(agent, behaviour)
     finally:
+        agent._untrack()
         agent._behaviour_ended(behaviour)
 
 
 def start_child(agent: Agent, group: asyncio.TaskGroup, behaviour: Behaviour) -> asyncio.Task[None]:
     """Run the sub-behaviour ``behaviour`` to its end as a task of ``group``."""
-    task = spawn(group, drive(agent, behaviour), name=f"{agent.aid}/{behaviour.name}")
+    task = spawn(group, _drive_child(agent, behaviour), name=f"{agent.aid}/{behaviour.name}")
     agent._track(task)
     return task
+
+
+async def _drive_child(agent: Agent, behaviour: Behaviour) -> None:
+    try:
+        await drive(agent, behaviour)
+    finally:
+        agent._untrack()
 
 
 def start_agent(
@@ -128,8 +179,12 @@ async def drive(agent: Agent, behaviour: Behaviour) -> None:
 
 async def _run(agent: Agent, behaviour: Behaviour) -> None:
     await behaviour.on_start()
+    first = True
     while not behaviour.done:
-        if not await agent._checkpoint():
+        # Yield between steps (fairness), not before the first: the task just started.
+        if first and agent._may_step_now():
+            first = False
+        elif not await agent._checkpoint():
             return
         await behaviour.step()
     await behaviour.on_end()
