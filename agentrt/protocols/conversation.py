@@ -72,10 +72,10 @@ class Initiator(OneShotBehaviour, Generic[R]):
     timed out. Later than that it reaches the agent's unrouted messages.
 
     Invariants: the conversation ends when no reply is awaited any more (plus
-    ``linger`` when a responder timed out), and
-    every awaited reply has a deadline on the container's clock (only a
-    running subscription waits until cancelled), so no conversation waits
-    forever. The result is built once, when the conversation ends.
+    ``linger`` when a responder timed out), and every awaited reply has a
+    deadline on the container's clock (only a running subscription waits
+    until cancelled), so no conversation waits forever. The result is built
+    once, when the conversation ends.
     """
 
     def __init__(
@@ -105,8 +105,7 @@ class Initiator(OneShotBehaviour, Generic[R]):
         self._late: list[ACLMessage] = []
         self._unexpected: list[ACLMessage] = []
         self._tokens = itertools.count(1)
-        self._outcome: R | None = None
-        self._has_outcome = False
+        self._outcome: tuple[R] | None = None  # set once, when the conversation ends
 
     # ------------------------------------------------------------ public API
 
@@ -133,12 +132,12 @@ class Initiator(OneShotBehaviour, Generic[R]):
                 f"conversation {self.conversation_id} was never started: call start(agent)"
             )
         await self.wait_ended()
-        if not self._has_outcome:
+        if self._outcome is None:
             error = ConversationFailedError(
                 f"{self.protocol} conversation {self.conversation_id} ended without a result"
             )
             raise error from self.error
-        return self._outcome  # type: ignore[return-value]
+        return self._outcome[0]
 
     @property
     def time_base(self) -> TimeBase:
@@ -208,8 +207,7 @@ class Initiator(OneShotBehaviour, Generic[R]):
             await self._progress()
         if self._timed_out and self.linger > 0:
             await self._listen_for_late(clock.now() + self.linger)
-        self._outcome = self._build_result()
-        self._has_outcome = True
+        self._outcome = (self._build_result(),)
 
     async def _listen_for_late(self, until: float) -> None:
         """After the last step: take late replies (and strays) until ``until``."""

@@ -35,6 +35,10 @@ async def near_only(proposal: ACLMessage) -> ACLMessage:
     return proposal.create_reply(P.ACCEPT_PROPOSAL if ok else P.REJECT_PROPOSAL)
 
 
+class SilentAgent(Agent):
+    """Never answers anything (its messages stay unread)."""
+
+
 class RequestAgent(Agent):
     """Agrees to every request, then informs ``done <content>``."""
 

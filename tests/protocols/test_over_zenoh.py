@@ -109,6 +109,15 @@ async def test_request(children: Children, boss: Agent) -> None:
     assert result.timed_out == ()
 
 
+async def test_request_deadline_over_zenoh(children: Children, boss: Agent) -> None:
+    children.start("mute", "SilentAgent")
+    await wait_live(boss, "mute")
+    ask = ACLMessage(P.REQUEST, receivers=to("mute"), content="grip")
+    result = await RequestInitiator(ask, timeout=0.5).start(boss).result()
+    assert result.timed_out == (AID("mute", PLATFORM),)
+    assert result.informs == result.agreed == ()
+
+
 async def test_query(children: Children, boss: Agent) -> None:
     children.start("robot", "QueryAgent")
     await wait_live(boss, "robot")
