@@ -156,10 +156,11 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
     Give ``decide=`` or override :meth:`decide`. ::
 
         async def cheapest(round: Round) -> Decision:
-            return Accept([min(round.proposals, key=lambda p: float(p.content))])
+            return Accept([min(round.proposals, key=lambda p: float(str(p.content)))])
 
-        cfp = ACLMessage(Performative.CFP, receivers=[AID("a"), AID("b")], content="haul")
-        result = await ContractNetInitiator(cfp, timeout=1.0, decide=cheapest).start(agent).result()
+        cfp = ACLMessage(Performative.CFP, receivers=(AID("a"), AID("b")), content="haul")
+        initiator = ContractNetInitiator(cfp, timeout=1.0, decide=cheapest)
+        result = await initiator.start(agent).result()
     """
 
     def __init__(

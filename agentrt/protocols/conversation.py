@@ -20,10 +20,12 @@ that users override or replace with callbacks.
 
 from __future__ import annotations
 
+import heapq
 import itertools
 import math
 import re
 import secrets
+from collections import Counter
 from collections.abc import Collection, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Generic, Self, TypeVar, final
@@ -56,6 +58,75 @@ class _Expectation:
     step: str
     allowed: frozenset[Performative]
     deadline: float  # on the container clock; math.inf: until cancelled
+
+
+Key = tuple[AID, str]  # (responder, the token its reply carries in in_reply_to)
+
+
+@final
+class _Awaited:
+    """The replies an initiator waits for, by key, with per-step counts and a deadline heap.
+
+    Every operation is O(1) or O(log n), so a conversation with n responders
+    costs O(n log n), not O(n^2). Heap entries whose key was answered or
+    re-expected with another deadline are stale and skipped lazily; endless
+    expectations (``math.inf``) never enter the heap.
+    """
+
+    __slots__ = ("_by_key", "_steps", "_heap", "_seq")
+
+    def __init__(self) -> None:
+        self._by_key: dict[Key, _Expectation] = {}
+        self._steps: Counter[str] = Counter()
+        self._heap: list[tuple[float, int, Key]] = []
+        self._seq = itertools.count()
+
+    def __bool__(self) -> bool:
+        return bool(self._by_key)
+
+    def get(self, key: Key) -> _Expectation | None:
+        return self._by_key.get(key)
+
+    def add(self, key: Key, expectation: _Expectation) -> None:
+        self.pop(key)
+        self._by_key[key] = expectation
+        self._steps[expectation.step] += 1
+        if expectation.deadline != math.inf:
+            heapq.heappush(self._heap, (expectation.deadline, next(self._seq), key))
+
+    def pop(self, key: Key) -> _Expectation | None:
+        expectation = self._by_key.pop(key, None)
+        if expectation is not None:
+            self._steps[expectation.step] -= 1
+        return expectation
+
+    def count(self, step: str) -> int:
+        return self._steps[step]
+
+    def keys(self, step: str) -> tuple[Key, ...]:
+        return tuple(k for k, e in self._by_key.items() if e.step == step)
+
+    def next_deadline(self) -> float:
+        heap = self._heap
+        while heap:
+            deadline, _, key = heap[0]
+            live = self._by_key.get(key)
+            if live is not None and live.deadline == deadline:
+                return deadline
+            heapq.heappop(heap)
+        return math.inf
+
+    def pop_due(self, now: float) -> list[tuple[Key, _Expectation]]:
+        """Remove and return the expectations due at ``now``, earliest (then oldest) first."""
+        due: list[tuple[Key, _Expectation]] = []
+        heap = self._heap
+        while heap and heap[0][0] <= now:
+            deadline, _, key = heapq.heappop(heap)
+            live = self._by_key.get(key)
+            if live is not None and live.deadline == deadline:
+                self.pop(key)
+                due.append((key, live))
+        return due
 
 
 class Initiator(OneShotBehaviour, Generic[R]):
@@ -99,8 +170,8 @@ class Initiator(OneShotBehaviour, Generic[R]):
         self._route = MessageTemplate(conversation_id=self.conversation_id)
         self._given_time_base = time_base
         self._time_base: TimeBase | None = None
-        self._expected: dict[tuple[AID, str], _Expectation] = {}
-        self._closed: set[tuple[AID, str]] = set()
+        self._expected = _Awaited()
+        self._closed: set[Key] = set()
         self._timed_out: list[AID] = []
         self._late: list[ACLMessage] = []
         self._unexpected: list[ACLMessage] = []
@@ -197,7 +268,7 @@ class Initiator(OneShotBehaviour, Generic[R]):
         await self._open()
         await self._progress()
         while self._expected:
-            deadline = min(e.deadline for e in self._expected.values())
+            deadline = self._expected.next_deadline()
             timeout = None if deadline == math.inf else max(0.0, deadline - clock.now())
             msg = await self.receive(timeout)
             if msg is None:
@@ -243,26 +314,29 @@ class Initiator(OneShotBehaviour, Generic[R]):
     ) -> None:
         expectation = _Expectation(step, frozenset(allowed), deadline)
         for responder in self._qualified(responders):
-            self._expected[(responder, token)] = expectation
+            self._expected.add((responder, token), expectation)
 
-    def _awaiting(self, step: str) -> tuple[tuple[AID, str], ...]:
+    def _awaiting(self, step: str) -> int:
+        """How many replies are still awaited at ``step``."""
+        return self._expected.count(step)
+
+    def _awaited_keys(self, step: str) -> tuple[Key, ...]:
         """The (responder, token) pairs still awaited at ``step``."""
-        return tuple(k for k, e in self._expected.items() if e.step == step)
+        return self._expected.keys(step)
 
-    def _close(self, key: tuple[AID, str]) -> None:
+    def _close(self, key: Key) -> None:
         """Stop awaiting ``key``; a reply to it from now on is late."""
-        self._expected.pop(key, None)
+        self._expected.pop(key)
         self._closed.add(key)
 
     async def _expire_due(self) -> None:
-        now = self.clock.now()
-        due = [(k, e.step) for k, e in self._expected.items() if e.deadline <= now]
+        due = self._expected.pop_due(self.clock.now())
         if not due:
             return
         by_step: dict[str, list[AID]] = {}
-        for key, step in due:
-            self._close(key)
-            by_step.setdefault(step, []).append(key[0])
+        for key, expectation in due:
+            self._closed.add(key)
+            by_step.setdefault(expectation.step, []).append(key[0])
         responders = tuple(dict.fromkeys(key[0] for key, _ in due))
         self._timed_out.extend(r for r in responders if r not in self._timed_out)
         self.agent.log.info(
@@ -283,14 +357,13 @@ class Initiator(OneShotBehaviour, Generic[R]):
         expectation = self._expected.get(key)
         if expectation is None and msg.performative is Performative.FAILURE:
             target = _undelivered_to(msg)
-            if target is not None and (target, token) in self._expected:
-                key = (target, token)
-                step = self._expected.pop(key).step
-                await self._take(step, target, msg)
+            undelivered = None if target is None else self._expected.pop((target, token))
+            if target is not None and undelivered is not None:
+                await self._take(undelivered.step, target, msg)
                 return
         if expectation is not None:
             if msg.performative in expectation.allowed:
-                del self._expected[key]
+                self._expected.pop(key)
                 await self._take(expectation.step, sender, msg)
                 await self.on_reply(msg)
             else:

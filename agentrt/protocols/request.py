@@ -39,9 +39,8 @@ class RequestInitiator(_AchieveInitiator):
 
     ::
 
-        ask = RequestInitiator(ACLMessage(Performative.REQUEST, receivers=[AID("arm")],
-                                          content="open-gripper"), timeout=2.0)
-        result = await ask.start(agent).result()
+        request = ACLMessage(Performative.REQUEST, receivers=(AID("arm"),), content="open")
+        result = await RequestInitiator(request, timeout=2.0).start(agent).result()
     """
 
     _acts = _ACTS

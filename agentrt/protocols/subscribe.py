@@ -175,7 +175,7 @@ class SubscriptionInitiator(Initiator[SubscriptionResult]):
         await super()._dispatch(msg)
 
     async def _send_cancel(self) -> None:
-        keys = self._awaiting("response") + self._awaiting("subscribed")
+        keys = self._awaited_keys("response") + self._awaited_keys("subscribed")
         if not keys:
             return
         for key in keys:
