@@ -14,6 +14,7 @@ from typing import final
 from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
+from agentrt.behaviours.simple import OneShotBehaviour
 from agentrt.protocols._exceptions import ProtocolError
 from agentrt.protocols.conversation import Initiator, Responder
 from agentrt.protocols.timebase import TimeBase
@@ -173,6 +174,7 @@ class _AchieveResponder(Responder):
         *,
         on_request: RequestHandler | None,
         on_result: ResultHandler | None,
+        concurrent: bool,
         name: str | None,
     ) -> None:
         if on_result is None and type(self).prepare_result is _AchieveResponder.prepare_result:
@@ -184,6 +186,7 @@ class _AchieveResponder(Responder):
         )
         self._on_request = on_request
         self._on_result = on_result
+        self.concurrent = concurrent
 
     async def handle_request(self, request: ACLMessage) -> ACLMessage | None:
         """The first answer: AGREE, REFUSE or NOT_UNDERSTOOD (``None``: no AGREE step).
@@ -205,7 +208,7 @@ class _AchieveResponder(Responder):
         return await self._on_result(request)
 
     async def run(self) -> None:
-        """Answer one incoming request."""
+        """Answer one incoming request (its result in its own behaviour when concurrent)."""
         request = await self.receive()
         assert request is not None
         if self._acts.get(request.performative) != request.protocol:
@@ -223,12 +226,32 @@ class _AchieveResponder(Responder):
             await self.send(reply)
             if reply.performative is not P.AGREE:
                 return
+        if self.concurrent:
+            self.agent.add_behaviour(_Result(self, request))
+        else:
+            await self._send_result(request)
+
+    async def _send_result(self, request: ACLMessage) -> None:
         try:
             result: ACLMessage | None = await self.prepare_result(request)
         except Exception as exc:
             await self.send(self._failed(request, "prepare_result", exc))
             return
         await self.send(self._checked(request, result, self._results, "prepare_result"))
+
+
+@final
+class _Result(OneShotBehaviour):
+    """Prepares and sends one request's result, beside the responder (``concurrent=True``)."""
+
+    def __init__(self, responder: _AchieveResponder, request: ACLMessage) -> None:
+        super().__init__(name=f"{responder.name}/{request.conversation_id}")
+        self._responder = responder
+        self._request = request
+
+    async def run(self) -> None:
+        """Send the result (hook errors become FAILURE replies, as inline)."""
+        await self._responder._send_result(self._request)
 
 
 def results_of(kinds: Collection[Performative]) -> frozenset[Performative]:

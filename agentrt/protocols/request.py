@@ -103,6 +103,7 @@ class RequestResponder(_AchieveResponder):
         *,
         on_request: RequestHandler | None = None,
         on_result: ResultHandler | None = None,
+        concurrent: bool = False,
         name: str | None = None,
     ) -> None:
         """Configure the responder.
@@ -111,6 +112,11 @@ class RequestResponder(_AchieveResponder):
             on_request: the first answer (see :meth:`handle_request`).
             on_result: the result (see :meth:`prepare_result`); required
                 unless a subclass overrides ``prepare_result``.
+            concurrent: prepare each result in its own behaviour, so a slow
+                result (a Request-When condition) holds up no other request;
+                first answers still go out one at a time, in arrival order.
             name: for logs.
         """
-        super().__init__(on_request=on_request, on_result=on_result, name=name)
+        super().__init__(
+            on_request=on_request, on_result=on_result, concurrent=concurrent, name=name
+        )

@@ -327,3 +327,38 @@ async def test_result_raises_when_the_conversation_could_not_end(
 async def test_result_of_an_initiator_never_started_is_an_error_not_a_hang() -> None:
     with pytest.raises(ProtocolError, match="never started"):
         await RequestInitiator(request("a"), timeout=1).result()
+
+
+@pytest.mark.parametrize("concurrent", [True, False])
+async def test_a_waiting_request_when_holds_up_others_only_when_not_concurrent(
+    container: Container, clock: VirtualClock, concurrent: bool
+) -> None:
+    door_open = asyncio.Event()
+
+    async def when(req: ACLMessage) -> ACLMessage:
+        if req.content == "door":
+            await door_open.wait()
+        return req.create_reply(P.INFORM, f"{req.content!s} at {clock.now()}")
+
+    class OpenDoor(OneShotBehaviour):
+        async def run(self) -> None:
+            await self.sleep(5.0)
+            door_open.set()
+
+    a = await agent(container, "a")
+    RequestResponder(on_request=agree, on_result=when, concurrent=concurrent).start(a)
+    a.add_behaviour(OpenDoor())
+    boss = await agent(container, "boss")
+
+    def ask(what: str) -> RequestInitiator:
+        msg = ACLMessage(P.REQUEST_WHEN, receivers=(AID("a"),), content=what)
+        return RequestInitiator(msg, timeout=1.0, result_timeout=10.0).start(boss)
+
+    door, light = ask("door"), ask("light")
+    r_door, r_light = await asyncio.gather(door.result(), light.result())
+    assert [m.content for m in r_door.informs] == ["door at 5.0"]
+    if concurrent:
+        assert [m.content for m in r_light.informs] == ["light at 0.0"]
+    else:
+        assert r_light.agreed == ()  # its AGREE waited behind the door, past the deadline
+        assert r_light.timed_out == (aid("a"),)
