@@ -19,6 +19,7 @@ from agentrt.protocols import (
     Accept,
     ContractNetInitiator,
     Decision,
+    Iterate,
     ProposeInitiator,
     QueryInitiator,
     RequestInitiator,
@@ -99,12 +100,14 @@ def to(*names: str) -> tuple[AID, ...]:
     return tuple(AID(n) for n in names)
 
 
-async def test_request(children: Children, boss: Agent) -> None:
+@pytest.mark.parametrize("act", [P.REQUEST, P.REQUEST_WHEN])
+async def test_request(children: Children, boss: Agent, act: Performative) -> None:
     children.start("arm", "RequestAgent")
     await wait_live(boss, "arm")
-    ask = ACLMessage(P.REQUEST, receivers=to("arm"), content="grip")
+    ask = ACLMessage(act, receivers=to("arm"), content="grip")
     result = await RequestInitiator(ask, timeout=TIMEOUT).start(boss).result()
     assert [m.performative for m in result.agreed] == [P.AGREE]
+    assert {m.protocol for m in result.informs} == {f"fipa-{act.value}"}
     assert [(m.sender, m.content) for m in result.informs] == [(AID("arm", PLATFORM), "done grip")]
     assert result.timed_out == ()
 
@@ -142,6 +145,29 @@ async def test_contract_net(children: Children, boss: Agent) -> None:
     assert [p.sender for p in result.accepted] == [AID("cheap", PLATFORM)]
     assert [m.content for m in result.informs] == ["done by cheap"]
     assert len(result.rejected) == 2 and result.timed_out == ()
+
+
+async def test_iterated_contract_net(children: Children, boss: Agent) -> None:
+    for name, price in (("cheap", 3), ("dear", 9), ("mid", 5)):
+        children.start(name, "BidderAgent", f'{{"price": {price}}}')
+    await wait_live(boss, "cheap", "dear", "mid")
+
+    def asking(p: ACLMessage) -> float:
+        return float(str(p.content))
+
+    async def narrow_then_award(round: Round) -> Decision:
+        if round.number == 1:
+            return Iterate(sorted(round.proposals, key=asking)[:2], content="move two crates")
+        return Accept([min(round.proposals, key=asking)])
+
+    cfp = ACLMessage(P.CFP, receivers=to("cheap", "dear", "mid"), content="move crate")
+    initiator = ContractNetInitiator(cfp, timeout=TIMEOUT, decide=narrow_then_award, iterated=True)
+    result = await initiator.start(boss).result()
+    first, second = result.rounds
+    assert len(first.proposals) == 3
+    assert {p.sender for p in second.proposals} == {AID("cheap", PLATFORM), AID("mid", PLATFORM)}
+    assert [m.content for m in result.informs] == ["done by cheap"]
+    assert sorted(str(p.sender) for p in result.rejected) == [f"dear@{PLATFORM}", f"mid@{PLATFORM}"]
 
 
 async def test_propose(children: Children, boss: Agent) -> None:
