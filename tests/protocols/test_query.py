@@ -82,6 +82,32 @@ async def test_refuse_failure_and_a_silent_responder(
     assert clock.now() == 3.0
 
 
+@pytest.mark.parametrize(
+    ("first", "then", "expected"),
+    [
+        (P.NOT_UNDERSTOOD, None, "not_understood"),
+        (P.AGREE, P.FAILURE, "failures"),
+        (P.AGREE, P.INFORM_IF, "informs"),
+    ],
+)
+async def test_every_answer_branch_lands_in_its_field(
+    container: Container, first: Performative, then: Performative | None, expected: str
+) -> None:
+    async def on_request(q: ACLMessage) -> ACLMessage:
+        return q.create_reply(first)
+
+    async def on_result(q: ACLMessage) -> ACLMessage:
+        assert then is not None
+        return q.create_reply(then, "false")
+
+    QueryResponder(on_request=on_request, on_result=on_result).start(await agent(container, "r"))
+    result = await ask(container, QueryInitiator(query(P.QUERY_IF, "r"), timeout=1))
+    fields = ("refused", "not_understood", "informs", "failures")
+    counts = {f: len(getattr(result, f)) for f in fields}
+    assert counts == {f: int(f == expected) for f in fields}
+    assert len(result.agreed) == int(first is P.AGREE)
+
+
 async def test_a_late_answer_is_ignored_and_reported(
     container: Container, clock: VirtualClock
 ) -> None:
