@@ -71,6 +71,7 @@ class _AchieveInitiator(Initiator[AchieveResult]):
 
     _acts: dict[Performative, str]  # the acts this class sends, with their protocol
     _results: frozenset[Performative]
+    _sends = frozenset({P.REQUEST, P.REQUEST_WHEN, P.QUERY_IF, P.QUERY_REF})
 
     def __init__(
         self,

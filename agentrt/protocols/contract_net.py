@@ -163,6 +163,8 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
         result = await initiator.start(agent).result()
     """
 
+    _sends = frozenset({P.CFP, P.ACCEPT_PROPOSAL, P.REJECT_PROPOSAL})
+
     def __init__(
         self,
         cfp: ACLMessage,

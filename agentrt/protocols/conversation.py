@@ -28,7 +28,7 @@ import secrets
 from collections import Counter
 from collections.abc import Collection, Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Generic, Self, TypeVar, final
+from typing import TYPE_CHECKING, ClassVar, Generic, Self, TypeVar, final
 
 from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
@@ -142,12 +142,20 @@ class Initiator(OneShotBehaviour, Generic[R]):
     or during ``linger`` seconds after the last step when some responder
     timed out. Later than that it reaches the agent's unrouted messages.
 
+    An agent may be among its own receivers (and answer through its own
+    responder): the initiator skips the copies of what it sent itself and
+    never answers itself NOT_UNDERSTOOD. A ``conversation_id`` given by the
+    caller must be unique among the agent's live conversations.
+
     Invariants: the conversation ends when no reply is awaited any more (plus
     ``linger`` when a responder timed out), and every awaited reply has a
     deadline on the container's clock (only a running subscription waits
     until cancelled), so no conversation waits forever. The result is built
     once, when the conversation ends.
     """
+
+    _sends: ClassVar[frozenset[Performative]] = frozenset()
+    """The acts this initiator sends (their copies to itself are skipped)."""
 
     def __init__(
         self,
@@ -350,6 +358,8 @@ class Initiator(OneShotBehaviour, Generic[R]):
 
     async def _dispatch(self, msg: ACLMessage) -> None:
         sender, token = msg.sender, msg.in_reply_to
+        if sender == self.agent.aid and msg.performative in self._sends:
+            return  # our own message: the agent is among its receivers
         if sender is None or token is None:
             await self._reject(msg, "not a reply in this conversation")
             return
@@ -391,7 +401,11 @@ class Initiator(OneShotBehaviour, Generic[R]):
             performative=msg.performative.value,
             reason=reason,
         )
-        if msg.performative is not Performative.NOT_UNDERSTOOD and msg.sender is not None:
+        sender = msg.sender
+        if msg.performative is not Performative.NOT_UNDERSTOOD and sender not in (
+            None,
+            self.agent.aid,
+        ):
             await self.send(msg.create_reply(Performative.NOT_UNDERSTOOD, content=reason))
         await self.on_unexpected(msg)
 

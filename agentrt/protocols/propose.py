@@ -59,6 +59,8 @@ class ProposeResult:
 class ProposeInitiator(Initiator[ProposeResult]):
     """Proposes to its receivers; awaits a :class:`ProposeResult`."""
 
+    _sends = frozenset({P.PROPOSE})
+
     def __init__(
         self,
         proposal: ACLMessage,

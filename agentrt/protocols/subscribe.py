@@ -80,6 +80,8 @@ class SubscriptionResult:
 class SubscriptionInitiator(Initiator[SubscriptionResult]):
     """Subscribes to a subject; :meth:`on_inform` sees each update; ends after :meth:`cancel`."""
 
+    _sends = frozenset({P.SUBSCRIBE, P.CANCEL})
+
     def __init__(
         self,
         subscribe: ACLMessage,

@@ -335,3 +335,15 @@ async def test_a_responder_added_without_its_route_fails_loudly(container: Conta
     host.add_behaviour(responder)
     await responder.wait_ended()
     assert isinstance(responder.error, ProtocolError)
+
+
+async def test_an_agent_can_bid_in_its_own_contract_net(container: Container) -> None:
+    await bidders(container, a=5.0)
+    boss = await agent(container, "boss")
+    own = Bidder(1.0).start(boss)
+    initiator = ContractNetInitiator(cfp("a", "boss"), timeout=5, decide=cheapest)
+    result = await initiator.start(boss).result()
+    assert sorted(senders(result.rounds[0].proposals)) == ["a", "boss"]
+    assert senders(result.accepted) == ["boss"] and senders(result.informs) == ["boss"]
+    assert result.unexpected == () and result.timed_out == ()
+    assert own.open_proposals == 0

@@ -362,3 +362,32 @@ async def test_a_waiting_request_when_holds_up_others_only_when_not_concurrent(
     else:
         assert r_light.agreed == ()  # its AGREE waited behind the door, past the deadline
         assert r_light.timed_out == (aid("a"),)
+
+
+async def test_an_agent_can_request_from_itself(container: Container) -> None:
+    boss = await agent(container, "boss")
+    RequestResponder(on_request=agree, on_result=inform_done).start(boss)
+    result = await RequestInitiator(request("boss"), timeout=1).start(boss).result()
+    assert senders(result.agreed) == ["boss"] and senders(result.informs) == ["boss"]
+    assert result.unexpected == ()
+
+
+async def test_an_unexpected_message_from_itself_gets_no_not_understood(
+    container: Container, clock: VirtualClock
+) -> None:
+    boss = await agent(container, "boss")
+    heard = Recorder()
+    boss.add_behaviour(heard)
+    await agent(container, "mute")
+    initiator = RequestInitiator(request("mute"), timeout=2).start(boss)
+    await boss.send(
+        ACLMessage(
+            P.INFORM,
+            receivers=(boss.aid,),
+            conversation_id=initiator.conversation_id,
+            in_reply_to="nothing",
+        )
+    )
+    result = await initiator.result()
+    assert [m.performative for m in result.unexpected] == [P.INFORM]
+    assert heard.got == []  # no NOT_UNDERSTOOD sent to itself
