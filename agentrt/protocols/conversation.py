@@ -135,7 +135,11 @@ class Initiator(OneShotBehaviour, Generic[R]):
     Start one with :meth:`start` (which adds it routed by its conversation)
     and ``await`` :meth:`result`. Override the hooks for JADE-style step
     callbacks; each runs on the behaviour's task, in the order messages and
-    deadlines happen.
+    deadlines happen. JADE's ``handleAgree`` / ``handleInform`` /
+    ``handleRefuse`` / ... are :meth:`on_reply` (match ``msg.performative``),
+    ``handleAllResponses`` is :meth:`ContractNetInitiator.decide`,
+    ``handleOutOfSequence`` is :meth:`on_unexpected`, and the timeouts JADE
+    reports as missing responses arrive in :meth:`on_timeout`.
 
     A reply that misses its deadline can only be seen while the conversation
     still listens: during a later step (a Contract Net awaiting its winners),
