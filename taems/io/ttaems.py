@@ -1,0 +1,748 @@
+"""The textual TTAEMS format: :func:`parse`, :func:`loads`, :func:`load` and :func:`dumps`.
+
+The grammar is ``../shared/TAEMS.md`` section 5, the format of the UMass TAEMS
+library: keywords are case-insensitive, ``;`` comments run to the end of the line,
+fields come in any order (except in ``spec_evaluation_criteria``) and each at most
+once. Unknown specs and fields are errors that name the file, line, column, spec
+and what was expected; nothing is silently dropped.
+
+Where the published grammar is silent, agentrt reads **[agentrt]**:
+
+* ``spec_schedule``: ``(label S) (agent A) (schedule_elements (M (start_time 0)) ...)``.
+* ``spec_evaluation_criteria``: ``(label C) (agent A) (quality_weight w)
+  (cost_weight w) (duration_weight w)``, in that order, any of them omitted.
+* ``spec_consumes``/``spec_produces``: the amount is ``(amount DIST)`` (also
+  accepted as ``(consumes DIST)``/``(produces DIST)``), ``(model per_time_unit)``
+  (``per_time_click`` is accepted as its old name) or ``duration_independent``.
+* ``spec_attributes``: ``(label X)`` then any ``(name value)`` fields.
+* ``weighting_factor N`` on tasks and methods; ``arrival_time`` on methods too.
+
+:func:`dumps` writes a canonical form (lower-case keywords, fixed field order,
+defaults omitted) so that ``loads(dumps(s)) == s`` for every structure.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import final
+
+from taems._exceptions import DistributionError, Location, ParseError, StructureError
+from taems.distribution import Distribution
+from taems.io._sexpr import Atom, SList, read
+from taems.model import (
+    Agent,
+    Attributes,
+    Commitment,
+    CommitmentType,
+    EvaluationCriteria,
+    Interrelationship,
+    Method,
+    NleKind,
+    Outcome,
+    Qaf,
+    Resource,
+    ResourceModel,
+    ScheduleElement,
+    ScheduleSpec,
+    Structure,
+    Task,
+)
+
+__all__ = ["Parsed", "SourceMap", "dumps", "load", "loads", "parse"]
+
+
+@final
+@dataclass(frozen=True)
+class SourceMap:
+    """Where each spec and field of a parsed structure was written.
+
+    Attributes:
+        specs: spec label -> location of its ``(``.
+        fields: (spec label, field name) -> location of the field's ``(``.
+    """
+
+    specs: dict[str, Location] = field(default_factory=dict)
+    fields: dict[tuple[str, str], Location] = field(default_factory=dict)
+
+    def locate(self, label: str, field_name: str | None = None) -> Location | None:
+        """The field's location if known, else the spec's, else ``None``."""
+        if field_name is not None and (label, field_name) in self.fields:
+            return self.fields[(label, field_name)]
+        return self.specs.get(label)
+
+
+@final
+@dataclass(frozen=True)
+class Parsed:
+    """A structure and where its parts were written (for error messages)."""
+
+    structure: Structure
+    source: SourceMap
+
+
+def load(path: str | Path) -> Structure:
+    """Read and validate the TTAEMS file at ``path``.
+
+    Raises:
+        OSError: the file cannot be read.
+        ParseError: the text is malformed.
+        StructureError: the structure is inconsistent (every problem, with lines).
+    """
+    path = Path(path)
+    return loads(path.read_text(encoding="utf-8"), file=str(path))
+
+
+def loads(text: str, *, file: str = "<string>") -> Structure:
+    """Parse and validate TTAEMS ``text``; ``file`` names it in error messages.
+
+    Raises:
+        ParseError: the text is malformed.
+        StructureError: the structure is inconsistent.
+    """
+    from taems.validation import validate
+
+    parsed = parse(text, file=file)
+    issues = validate(parsed.structure, parsed.source)
+    if issues:
+        raise StructureError(issues)
+    return parsed.structure
+
+
+def parse(text: str, *, file: str = "<string>") -> Parsed:
+    """Parse TTAEMS ``text`` without checking references between specs."""
+    builder = _Builder(file)
+    for spec in read(text, file):
+        builder.spec(spec)
+    return Parsed(builder.structure(), builder.source)
+
+
+# -- reading -----------------------------------------------------------------------------
+
+
+class _Fields:
+    """The fields of one spec, by lower-cased name, each read at most once."""
+
+    def __init__(self, spec: str, items: Iterable[Atom | SList], allowed: Iterable[str]) -> None:
+        self.spec = spec
+        self.allowed = tuple(allowed)
+        self.values: dict[str, SList] = {}
+        self.order: list[str] = []
+        for item in items:
+            if not isinstance(item, SList) or not item.items:
+                raise ParseError(_where(item), spec, "a field '(name value ...)'", _show(item))
+            head = item.items[0]
+            if not isinstance(head, Atom) or head.quoted:
+                raise ParseError(_where(head), spec, "a field name", _show(head))
+            name = head.text.lower()
+            if name not in self.allowed:
+                raise ParseError(
+                    head.location, spec, "one of the fields " + ", ".join(self.allowed), repr(name)
+                )
+            if name in self.values:
+                raise ParseError(
+                    head.location, spec, f"{name} at most once", f"a second ({name} ...)"
+                )
+            self.values[name] = item
+            self.order.append(name)
+
+    def args(self, name: str) -> tuple[Atom | SList, ...]:
+        return self.values[name].items[1:]
+
+    def has(self, name: str) -> bool:
+        return name in self.values
+
+    def location(self, name: str) -> Location:
+        return self.values[name].location
+
+    def atom(self, name: str) -> str:
+        args = self.args(name)
+        if len(args) != 1 or not isinstance(args[0], Atom):
+            raise ParseError(self.location(name), self.spec, f"({name} ID)", _count(args))
+        return args[0].text
+
+    def atoms(self, name: str) -> tuple[str, ...]:
+        out = []
+        for arg in self.args(name):
+            if not isinstance(arg, Atom):
+                raise ParseError(arg.location, self.spec, f"labels in ({name} ...)", "a list")
+            out.append(arg.text)
+        return tuple(out)
+
+    def number(self, name: str) -> float:
+        args = self.args(name)
+        if len(args) != 1 or not isinstance(args[0], Atom):
+            raise ParseError(self.location(name), self.spec, f"({name} NUMBER)", _count(args))
+        return _number(args[0], self.spec, name)
+
+    def flag(self, name: str) -> bool:
+        if not self.has(name):
+            return False
+        if self.args(name):
+            raise ParseError(self.location(name), self.spec, f"({name}) with no value", "values")
+        return True
+
+    def distribution(self, name: str) -> Distribution:
+        return _distribution(self.args(name), self.location(name), self.spec, name)
+
+    def optional(self, name: str, read: Callable[[str], float]) -> float | None:
+        return read(name) if self.has(name) else None
+
+
+def _where(item: Atom | SList) -> Location:
+    return item.location
+
+
+def _show(item: Atom | SList) -> str:
+    return repr(item.text) if isinstance(item, Atom) else "a list"
+
+
+def _count(args: tuple[Atom | SList, ...]) -> str:
+    if not args:
+        return "no value"
+    if len(args) == 1:
+        return _show(args[0])
+    return f"{len(args)} values"
+
+
+def _number(atom: Atom | SList, spec: str, name: str) -> float:
+    if not isinstance(atom, Atom):
+        raise ParseError(atom.location, spec, f"a number in ({name} ...)", "a list")
+    try:
+        value = float(atom.text)
+    except ValueError:
+        expected = f"a number in ({name} ...)"
+        raise ParseError(atom.location, spec, expected, repr(atom.text)) from None
+    if not math.isfinite(value) or atom.quoted:
+        raise ParseError(atom.location, spec, f"a finite number in ({name} ...)", repr(atom.text))
+    return value
+
+
+def _distribution(
+    args: tuple[Atom | SList, ...], location: Location, spec: str, name: str
+) -> Distribution:
+    numbers = [_number(a, spec, name) for a in args]
+    if not numbers:
+        raise ParseError(location, spec, f"value/probability pairs in ({name} ...)", "no value")
+    try:
+        return Distribution.from_flat(numbers)
+    except DistributionError as error:
+        raise ParseError(location, spec, f"a distribution in ({name} ...)", str(error)) from None
+
+
+_NODE_COMMON = (
+    "label",
+    "agent",
+    "supertasks",
+    "arrival_time",
+    "earliest_start_time",
+    "deadline",
+    "nonlocal",
+    "weighting_factor",
+)
+_TASK_FIELDS = (*_NODE_COMMON, "subtasks", "qaf")
+_METHOD_FIELDS = (*_NODE_COMMON, "outcomes")
+_NLE_FIELDS = ("label", "agent", "from", "from_outcome", "to", "delay")
+_POWERS = ("quality_power", "duration_power", "cost_power")
+_RESOURCE_FIELDS = ("label", "agent", "state", "depleted_at", "overloaded_at")
+_COMMITMENT_FIELDS = (
+    "label",
+    "type",
+    "from_agent",
+    "to_agent",
+    "task",
+    "importance",
+    "minimum_quality",
+    "earliest_start_time",
+    "deadline",
+)
+_CRITERIA_FIELDS = ("label", "agent", "quality_weight", "cost_weight", "duration_weight")
+_OUTCOME_FIELDS = ("density", "quality_distribution", "duration_distribution", "cost_distribution")
+_RESOURCE_MODELS = {
+    "per_time_unit": ResourceModel.PER_TIME_UNIT,
+    "per_time_click": ResourceModel.PER_TIME_UNIT,
+    "duration_independent": ResourceModel.DURATION_INDEPENDENT,
+}
+
+_NLE_NAMES = frozenset(k.value for k in NleKind)
+_SPECS = (
+    "spec_agent",
+    "spec_task_group",
+    "spec_task",
+    "spec_method",
+    "spec_enables",
+    "spec_disables",
+    "spec_facilitates",
+    "spec_hinders",
+    "spec_limits",
+    "spec_consumes",
+    "spec_produces",
+    "spec_consumable_resource",
+    "spec_non_consumable_resource",
+    "spec_commitment",
+    "spec_nonlocal_commitment",
+    "spec_schedule",
+    "spec_evaluation_criteria",
+    "spec_attributes",
+)
+
+
+class _Builder:
+    """Collects specs in file order, by kind."""
+
+    def __init__(self, file: str) -> None:
+        self.file = file
+        self.source = SourceMap()
+        self.agents: list[Agent] = []
+        self.nodes: list[Task | Method] = []
+        self.nles: list[Interrelationship] = []
+        self.resources: list[Resource] = []
+        self.commitments: list[Commitment] = []
+        self.schedules: list[ScheduleSpec] = []
+        self.criteria: list[EvaluationCriteria] = []
+        self.attributes: list[Attributes] = []
+
+    def structure(self) -> Structure:
+        return Structure(
+            agents=tuple(self.agents),
+            nodes=tuple(self.nodes),
+            interrelationships=tuple(self.nles),
+            resources=tuple(self.resources),
+            commitments=tuple(self.commitments),
+            schedules=tuple(self.schedules),
+            criteria=tuple(self.criteria),
+            attributes=tuple(self.attributes),
+        )
+
+    def spec(self, spec: SList) -> None:
+        if not spec.items or not isinstance(spec.items[0], Atom):
+            found = "()" if not spec.items else "a list"
+            raise ParseError(spec.location, "", "a spec name such as spec_task", found)
+        head = spec.items[0]
+        name = head.text.lower()
+        if name not in _SPECS:
+            raise ParseError(head.location, "", "one of " + ", ".join(_SPECS), repr(head.text))
+        body = spec.items[1:]
+        if name == "spec_agent":
+            f = self._fields(name, body, ("label",), spec)
+            self.agents.append(Agent(label=f.atom("label")))
+        elif name in ("spec_task_group", "spec_task"):
+            self.nodes.append(self._task(name, body, spec))
+        elif name == "spec_method":
+            self.nodes.append(self._method(name, body, spec))
+        elif name in ("spec_consumes", "spec_produces"):
+            self.nles.append(self._resource_effect(name, body, spec))
+        elif name[5:] in _NLE_NAMES:
+            self.nles.append(self._nle(name, body, spec))
+        elif name.endswith("consumable_resource"):
+            f = self._fields(name, body, _RESOURCE_FIELDS, spec)
+            self.resources.append(
+                Resource(
+                    label=f.atom("label"),
+                    agent=f.atom("agent") if f.has("agent") else "",
+                    consumable=name == "spec_consumable_resource",
+                    state=f.number("state") if f.has("state") else 0.0,
+                    depleted_at=f.number("depleted_at") if f.has("depleted_at") else 0.0,
+                    overloaded_at=(
+                        f.number("overloaded_at") if f.has("overloaded_at") else float("inf")
+                    ),
+                )
+            )
+        elif name in ("spec_commitment", "spec_nonlocal_commitment"):
+            self.commitments.append(self._commitment(name, body, spec))
+        elif name == "spec_schedule":
+            self.schedules.append(self._schedule(name, body, spec))
+        elif name == "spec_evaluation_criteria":
+            self.criteria.append(self._criteria(name, body, spec))
+        else:
+            self.attributes.append(self._attributes(name, body, spec))
+
+    def _fields(
+        self, name: str, body: tuple[Atom | SList, ...], allowed: Iterable[str], spec: SList
+    ) -> _Fields:
+        f = _Fields(name, body, allowed)
+        if not f.has("label"):
+            raise ParseError(spec.location, name, "a (label ID) field", "none")
+        label = f.atom("label")
+        self.source.specs.setdefault(label, spec.location)
+        for field_name in f.values:
+            self.source.fields.setdefault((label, field_name), f.location(field_name))
+        return f
+
+    def _node_common(self, f: _Fields) -> dict[str, object]:
+        return {
+            "label": f.atom("label"),
+            "agent": f.atom("agent") if f.has("agent") else "",
+            "supertasks": f.atoms("supertasks") if f.has("supertasks") else (),
+            "arrival_time": f.optional("arrival_time", f.number),
+            "earliest_start_time": f.optional("earliest_start_time", f.number),
+            "deadline": f.optional("deadline", f.number),
+            "weighting_factor": f.number("weighting_factor") if f.has("weighting_factor") else 1.0,
+            "is_nonlocal": f.flag("nonlocal"),
+        }
+
+    def _task(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Task:
+        f = self._fields(name, body, _TASK_FIELDS, spec)
+        qaf = Qaf.Q_SUM
+        if f.has("qaf"):
+            text = f.atom("qaf").lower()
+            try:
+                qaf = Qaf(text)
+            except ValueError:
+                raise ParseError(
+                    f.location("qaf"), name, "a QAF: " + ", ".join(q.value for q in Qaf), repr(text)
+                ) from None
+        return Task.model_validate(
+            {
+                **self._node_common(f),
+                "is_group": name == "spec_task_group",
+                "subtasks": f.atoms("subtasks") if f.has("subtasks") else (),
+                "qaf": qaf,
+            }
+        )
+
+    def _method(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Method:
+        f = self._fields(name, body, _METHOD_FIELDS, spec)
+        outcomes = []
+        if f.has("outcomes"):
+            for item in f.args("outcomes"):
+                outcomes.append(self._outcome(name, item))
+        return Method.model_validate({**self._node_common(f), "outcomes": tuple(outcomes)})
+
+    def _outcome(self, spec: str, item: Atom | SList) -> Outcome:
+        if not isinstance(item, SList) or not item.items or not isinstance(item.items[0], Atom):
+            raise ParseError(item.location, spec, "an outcome '(ID (density N) ...)'", _show(item))
+        label = item.items[0].text
+        f = _Fields(spec, item.items[1:], _OUTCOME_FIELDS)
+        density = f.number("density") if f.has("density") else 1.0
+        if not 0.0 <= density <= 1.0:
+            raise ParseError(f.location("density"), spec, "a density in [0, 1]", repr(density))
+        zero = Distribution.point(0.0)
+        return Outcome(
+            label=label,
+            density=density,
+            quality=f.distribution("quality_distribution")
+            if f.has("quality_distribution")
+            else zero,
+            duration=f.distribution("duration_distribution")
+            if f.has("duration_distribution")
+            else zero,
+            cost=f.distribution("cost_distribution") if f.has("cost_distribution") else zero,
+        )
+
+    def _ends(self, f: _Fields, name: str, spec: SList) -> tuple[str, str]:
+        for end in ("from", "to"):
+            if not f.has(end):
+                raise ParseError(spec.location, name, f"a ({end} ID) field", "none")
+        return f.atom("from"), f.atom("to")
+
+    def _nle(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Interrelationship:
+        kind = NleKind(name[5:])
+        powered = kind in (NleKind.FACILITATES, NleKind.HINDERS, NleKind.LIMITS)
+        f = self._fields(name, body, (*_NLE_FIELDS, *(_POWERS if powered else ())), spec)
+        source, target = self._ends(f, name, spec)
+        return Interrelationship(
+            kind=kind,
+            label=f.atom("label"),
+            agent=f.atom("agent") if f.has("agent") else "",
+            source=source,
+            target=target,
+            source_outcome=f.atom("from_outcome") if f.has("from_outcome") else None,
+            delay=f.distribution("delay") if f.has("delay") else Distribution.point(0.0),
+            quality_power=f.distribution("quality_power") if f.has("quality_power") else None,
+            duration_power=f.distribution("duration_power") if f.has("duration_power") else None,
+            cost_power=f.distribution("cost_power") if f.has("cost_power") else None,
+        )
+
+    def _resource_effect(
+        self, name: str, body: tuple[Atom | SList, ...], spec: SList
+    ) -> Interrelationship:
+        kind = NleKind(name[5:])
+        synonym = kind.value
+        f = self._fields(name, body, (*_NLE_FIELDS, "amount", synonym, "model"), spec)
+        source, target = self._ends(f, name, spec)
+        if f.has("amount") and f.has(synonym):
+            raise ParseError(f.location(synonym), name, f"amount or {synonym}, not both", "both")
+        amount_field = "amount" if f.has("amount") else synonym
+        model = ResourceModel.PER_TIME_UNIT
+        if f.has("model"):
+            text = f.atom("model").lower()
+            if text not in _RESOURCE_MODELS:
+                raise ParseError(
+                    f.location("model"), name, "per_time_unit or duration_independent", repr(text)
+                )
+            model = _RESOURCE_MODELS[text]
+        return Interrelationship(
+            kind=kind,
+            label=f.atom("label"),
+            agent=f.atom("agent") if f.has("agent") else "",
+            source=source,
+            target=target,
+            source_outcome=f.atom("from_outcome") if f.has("from_outcome") else None,
+            delay=f.distribution("delay") if f.has("delay") else Distribution.point(0.0),
+            amount=f.distribution(amount_field) if f.has(amount_field) else None,
+            model=model,
+        )
+
+    def _commitment(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Commitment:
+        f = self._fields(name, body, _COMMITMENT_FIELDS, spec)
+        if not f.has("task"):
+            raise ParseError(spec.location, name, "a (task ID) field", "none")
+        kind = CommitmentType.DEADLINE
+        if f.has("type"):
+            text = f.atom("type").lower()
+            try:
+                kind = CommitmentType(text)
+            except ValueError:
+                raise ParseError(
+                    f.location("type"),
+                    name,
+                    "a type: " + ", ".join(t.value for t in CommitmentType),
+                    repr(text),
+                ) from None
+        return Commitment(
+            label=f.atom("label"),
+            type=kind,
+            from_agent=f.atom("from_agent") if f.has("from_agent") else "",
+            to_agent=f.atom("to_agent") if f.has("to_agent") else "",
+            task=f.atom("task"),
+            importance=f.number("importance") if f.has("importance") else 0.0,
+            minimum_quality=f.number("minimum_quality") if f.has("minimum_quality") else 0.0,
+            earliest_start_time=f.optional("earliest_start_time", f.number),
+            deadline=f.optional("deadline", f.number),
+            received=name == "spec_nonlocal_commitment",
+        )
+
+    def _schedule(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> ScheduleSpec:
+        f = self._fields(name, body, ("label", "agent", "schedule_elements"), spec)
+        elements = []
+        if f.has("schedule_elements"):
+            for item in f.args("schedule_elements"):
+                if (
+                    not isinstance(item, SList)
+                    or not item.items
+                    or not isinstance(item.items[0], Atom)
+                ):
+                    raise ParseError(
+                        item.location, name, "an element '(METHOD (start_time N))'", _show(item)
+                    )
+                element = _Fields(name, item.items[1:], ("start_time",))
+                if not element.has("start_time"):
+                    raise ParseError(item.location, name, "a (start_time N) field", "none")
+                elements.append(
+                    ScheduleElement(method=item.items[0].text, start=element.number("start_time"))
+                )
+        return ScheduleSpec(
+            label=f.atom("label"),
+            agent=f.atom("agent") if f.has("agent") else "",
+            elements=tuple(elements),
+        )
+
+    def _criteria(
+        self, name: str, body: tuple[Atom | SList, ...], spec: SList
+    ) -> EvaluationCriteria:
+        f = self._fields(name, body, _CRITERIA_FIELDS, spec)
+        positions = [_CRITERIA_FIELDS.index(n) for n in f.order]
+        for before, after, field_name in zip(positions, positions[1:], f.order[1:], strict=False):
+            if after < before:
+                raise ParseError(
+                    f.location(field_name),
+                    name,
+                    "fields in the order " + ", ".join(_CRITERIA_FIELDS),
+                    f"({field_name} ...) after ({_CRITERIA_FIELDS[before]} ...)",
+                )
+        return EvaluationCriteria(
+            label=f.atom("label"),
+            agent=f.atom("agent") if f.has("agent") else "",
+            quality_weight=f.number("quality_weight") if f.has("quality_weight") else 1.0,
+            cost_weight=f.number("cost_weight") if f.has("cost_weight") else 0.0,
+            duration_weight=f.number("duration_weight") if f.has("duration_weight") else 0.0,
+        )
+
+    def _attributes(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Attributes:
+        names = []
+        for item in body:
+            if isinstance(item, SList) and item.items and isinstance(item.items[0], Atom):
+                names.append(item.items[0].text.lower())
+        f = self._fields(name, body, dict.fromkeys(["label", *names]), spec)
+        values: list[tuple[str, str | float]] = []
+        for field_name in f.order:
+            if field_name == "label":
+                continue
+            args = f.args(field_name)
+            if len(args) != 1 or not isinstance(args[0], Atom):
+                raise ParseError(
+                    f.location(field_name), name, f"({field_name} VALUE)", _count(args)
+                )
+            atom = args[0]
+            value: str | float = atom.text
+            if not atom.quoted:
+                try:
+                    value = float(atom.text)
+                except ValueError:
+                    value = atom.text
+            values.append((field_name, value))
+        return Attributes(label=f.atom("label"), values=tuple(values))
+
+
+# -- printing ----------------------------------------------------------------------------
+
+
+def dumps(structure: Structure) -> str:
+    """Write ``structure`` as canonical TTAEMS text (``loads(dumps(s)) == s``)."""
+    out: list[str] = []
+    for agent in structure.agents:
+        out.append(f"(spec_agent (label {_label(agent.label)}))")
+    for node in structure.nodes:
+        out.append(_node(node))
+    for nle in structure.interrelationships:
+        out.append(_nle_text(nle))
+    for resource in structure.resources:
+        kind = "consumable" if resource.consumable else "non_consumable"
+        fields = [
+            f"(label {_label(resource.label)})",
+            *_agent(resource.agent),
+            f"(state {_num(resource.state)})",
+            f"(depleted_at {_num(resource.depleted_at)})",
+        ]
+        if math.isfinite(resource.overloaded_at):
+            fields.append(f"(overloaded_at {_num(resource.overloaded_at)})")
+        out.append(_spec(f"spec_{kind}_resource", fields))
+    for commitment in structure.commitments:
+        out.append(_commitment_text(commitment))
+    for schedule in structure.schedules:
+        elements = " ".join(
+            f"({_label(e.method)} (start_time {_num(e.start)}))" for e in schedule.elements
+        )
+        out.append(
+            _spec(
+                "spec_schedule",
+                [
+                    f"(label {_label(schedule.label)})",
+                    *_agent(schedule.agent),
+                    f"(schedule_elements {elements})",
+                ],
+            )
+        )
+    for criteria in structure.criteria:
+        out.append(
+            _spec(
+                "spec_evaluation_criteria",
+                [
+                    f"(label {_label(criteria.label)})",
+                    *_agent(criteria.agent),
+                    f"(quality_weight {_num(criteria.quality_weight)})",
+                    f"(cost_weight {_num(criteria.cost_weight)})",
+                    f"(duration_weight {_num(criteria.duration_weight)})",
+                ],
+            )
+        )
+    for attributes in structure.attributes:
+        fields = [f"(label {_label(attributes.label)})"]
+        for key, value in attributes.values:
+            shown = _num(value) if isinstance(value, float) else _quote(value)
+            fields.append(f"({key} {shown})")
+        out.append(_spec("spec_attributes", fields))
+    return "\n\n".join(out) + "\n"
+
+
+def _spec(name: str, fields: list[str]) -> str:
+    return f"({name}\n" + "\n".join(f"   {f}" for f in fields) + "\n)"
+
+
+def _num(value: float) -> str:
+    return repr(float(value))
+
+
+def _dist(d: Distribution) -> str:
+    return " ".join(f"{_num(v)} {_num(p)}" for v, p in d)
+
+
+def _label(label: str) -> str:
+    if label and not any(c.isspace() or c in _DELIMITER_CHARS for c in label):
+        return label
+    return _quote(label)
+
+
+_DELIMITER_CHARS = frozenset('();"')
+
+
+def _quote(text: str) -> str:
+    if '"' in text or "\n" in text:
+        raise ValueError(f"{text!r} cannot be written in TTAEMS (a quote or a newline)")
+    return f'"{text}"'
+
+
+def _agent(agent: str) -> list[str]:
+    return [f"(agent {_label(agent)})"] if agent else []
+
+
+def _node(node: Task | Method) -> str:
+    fields = [f"(label {_label(node.label)})", *_agent(node.agent)]
+    if isinstance(node, Task):
+        name = "spec_task_group" if node.is_group else "spec_task"
+        fields.append("(subtasks" + "".join(f" {_label(s)}" for s in node.subtasks) + ")")
+        fields.append(f"(qaf {node.qaf.value})")
+    else:
+        name = "spec_method"
+    if node.supertasks:
+        fields.append("(supertasks" + "".join(f" {_label(s)}" for s in node.supertasks) + ")")
+    for key in ("arrival_time", "earliest_start_time", "deadline"):
+        value = getattr(node, key)
+        if value is not None:
+            fields.append(f"({key} {_num(value)})")
+    if node.weighting_factor != 1.0:
+        fields.append(f"(weighting_factor {_num(node.weighting_factor)})")
+    if node.is_nonlocal:
+        fields.append("(nonlocal)")
+    if isinstance(node, Method):
+        outcomes = [
+            f"({_label(o.label)} (density {_num(o.density)})"
+            f" (quality_distribution {_dist(o.quality)})"
+            f" (duration_distribution {_dist(o.duration)})"
+            f" (cost_distribution {_dist(o.cost)}))"
+            for o in node.outcomes
+        ]
+        fields.append("(outcomes" + "".join(f"\n      {o}" for o in outcomes) + ")")
+    return _spec(name, fields)
+
+
+def _nle_text(nle: Interrelationship) -> str:
+    fields = [
+        f"(label {_label(nle.label)})",
+        *_agent(nle.agent),
+        f"(from {_label(nle.source)})",
+        f"(to {_label(nle.target)})",
+    ]
+    if nle.source_outcome is not None:
+        fields.append(f"(from_outcome {_label(nle.source_outcome)})")
+    if nle.delay != Distribution.point(0.0):
+        fields.append(f"(delay {_dist(nle.delay)})")
+    for key in _POWERS:
+        power: Distribution | None = getattr(nle, key)
+        if power is not None:
+            fields.append(f"({key} {_dist(power)})")
+    if nle.kind in (NleKind.CONSUMES, NleKind.PRODUCES):
+        if nle.amount is not None:
+            fields.append(f"(amount {_dist(nle.amount)})")
+        fields.append(f"(model {nle.model.value})")
+    return _spec(f"spec_{nle.kind.value}", fields)
+
+
+def _commitment_text(c: Commitment) -> str:
+    fields = [f"(label {_label(c.label)})", f"(type {c.type.value})"]
+    if c.from_agent:
+        fields.append(f"(from_agent {_label(c.from_agent)})")
+    if c.to_agent:
+        fields.append(f"(to_agent {_label(c.to_agent)})")
+    fields.append(f"(task {_label(c.task)})")
+    fields.append(f"(importance {_num(c.importance)})")
+    fields.append(f"(minimum_quality {_num(c.minimum_quality)})")
+    if c.earliest_start_time is not None:
+        fields.append(f"(earliest_start_time {_num(c.earliest_start_time)})")
+    if c.deadline is not None:
+        fields.append(f"(deadline {_num(c.deadline)})")
+    name = "spec_nonlocal_commitment" if c.received else "spec_commitment"
+    return _spec(name, fields)
