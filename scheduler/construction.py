@@ -1,11 +1,13 @@
 """Schedule construction: order an alternative's methods and give them times (DTC step 3).
 
 The order is a topological sort of *hard* precedences (an enabler before what it
-enables) with *soft* ones added when they do not close a cycle: a facilitating
-method before the one it speeds up, a hindered or disabled method before the
-method that would spoil it, a producer before a consumer of the same consumable
-resource. Among the methods that are ready, the earliest effective deadline goes
-first, then the earliest EST, then the structure's order (a deterministic tie-break).
+enables, the children of a ``q_seq_*`` task in listed order) with *soft* ones
+added when they do not close a cycle: a facilitating method before the one it
+speeds up, a hindered or disabled method before the method that would spoil it,
+a producer before a consumer of the same consumable resource when that resource
+limits some method. Among the methods that are ready, the earliest effective
+deadline goes first, then the earliest EST, then the structure's order (a
+deterministic tie-break).
 
 Times come from a pass over the order with each method's expected duration,
 changed by the NLEs already active at its start (``TAEMS.md`` section 3) and by
@@ -96,7 +98,9 @@ def order(
             soft.extend((effect.target, s) for s in sources if effect.target in members)
         elif effect.kind is Effect.PRODUCES:
             resource = view.resources.get(effect.target)
-            if resource is not None and resource.consumable and effect.source in members:
+            limited = any(e.kind is Effect.LIMITS for e in view.out_of.get(effect.target, ()))
+            relevant = resource is not None and resource.consumable and limited
+            if relevant and effect.source in members:
                 for use in view.effects:
                     if use.kind is Effect.CONSUMES and use.target == effect.target:
                         if use.source in members and use.source != effect.source:
