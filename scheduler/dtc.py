@@ -6,7 +6,8 @@ alternatives survive at every node), schedule construction for each surviving
 root alternative (:mod:`scheduler.construction`), and rating and selection of
 the schedules by :func:`scheduler.rate` over their ``taems.evaluate`` results.
 A final improvement pass tries moving single methods to other positions in the
-best small schedules, since the construction's order is only a heuristic.
+best small schedules (within ``IMPROVE_TRIALS`` and ``IMPROVE_WORK``), since
+the construction's order is only a heuristic.
 
 Anytime: with a ``budget`` the run checks the injected ``clock`` between units of
 work (one schedule built and evaluated, one improvement step tried) and, when
@@ -40,6 +41,13 @@ IMPROVE_AT_MOST = 12
 """Schedules with at most this many methods get the improvement pass."""
 
 _IMPROVE_TOP = 3  # how many of the best schedules the improvement pass starts from
+IMPROVE_TRIALS = 150
+"""The most orders the improvement pass evaluates in one run (it bounds its cost)."""
+
+IMPROVE_WORK = 40_000
+"""Trials × structure nodes the improvement pass may spend: each trial is one
+``taems.evaluate``, whose cost grows with the whole structure, so on large
+structures the pass tries fewer orders."""
 _EPSILON = 1e-9  # tolerance on times, as taems.evaluate uses
 
 
@@ -202,6 +210,8 @@ class _Run:
     def improve(self, timer: _Timer) -> None:
         """Move single methods of the best small schedules while that helps."""
         ranked = self._ranked()
+        allowed = min(IMPROVE_TRIALS, IMPROVE_WORK // max(1, len(self.structure.nodes)))
+        trials = 0
         for elements, evaluation in ranked[:_IMPROVE_TOP]:
             sequence = [e.method for e in elements]
             if not 1 < len(sequence) <= IMPROVE_AT_MOST:
@@ -214,8 +224,9 @@ class _Run:
                     for j in range(len(sequence)):
                         if i == j:
                             continue
-                        if timer.expired():
+                        if timer.expired() or trials >= allowed:
                             return
+                        trials += 1
                         trial = sequence[:i] + sequence[i + 1 :]
                         trial.insert(j, sequence[i])
                         placed = place(self.view, trial, now=self.now, chosen=chosen,
