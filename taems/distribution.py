@@ -22,9 +22,13 @@ every probability > 0; probabilities sum to 1 within the tolerance.
 from __future__ import annotations
 
 import math
+import operator
+from bisect import bisect_right
 from collections.abc import Callable, Iterable, Iterator
 from typing import final
 
+import numpy as np
+from numpy.typing import NDArray
 from pydantic import GetCoreSchemaHandler, GetJsonSchemaHandler
 from pydantic.json_schema import JsonSchemaValue
 from pydantic_core import core_schema
@@ -38,6 +42,9 @@ PROBABILITY_TOLERANCE = 1e-6
 
 MAX_SUPPORT = 32
 """Most points a combined distribution keeps (see the module docstring)."""
+
+_NUMPY_FROM = 24
+"""Convolutions with more products than this run in numpy (faster past that size)."""
 
 
 @final
@@ -61,7 +68,7 @@ class Distribution:
             probabilities not summing to 1.
     """
 
-    __slots__ = ("_values", "_probs", "_hash")
+    __slots__ = ("_values", "_probs", "_hash", "_mean")
 
     _values: tuple[float, ...]
     _probs: tuple[float, ...]
@@ -91,6 +98,7 @@ class Distribution:
         self._values = tuple(v for v, _ in items)
         self._probs = tuple(p for _, p in items)
         self._hash: int | None = None
+        self._mean: float | None = None
 
     @classmethod
     def _trusted(cls, values: tuple[float, ...], probs: tuple[float, ...]) -> Distribution:
@@ -99,6 +107,7 @@ class Distribution:
         self._values = values
         self._probs = probs
         self._hash = None
+        self._mean = None
         return self
 
     @classmethod
@@ -112,6 +121,26 @@ class Distribution:
         return cls._trusted(tuple(v for v, _ in items), tuple(p for _, p in items))
 
     @classmethod
+    def _from_arrays(cls, values: NDArray[np.float64], probs: NDArray[np.float64]) -> Distribution:
+        """Build from unsorted arrays (equal values allowed), bounding the support."""
+        low = float(values.min())
+        high = float(values.max())
+        if high == low:
+            return cls.point(low)
+        if len(values) <= MAX_SUPPORT:
+            support, inverse = np.unique(values, return_inverse=True)
+            mass = np.bincount(inverse, probs)
+            keep = mass > 0.0
+            return cls._trusted(tuple(support[keep].tolist()), tuple(mass[keep].tolist()))
+        index = np.minimum(
+            ((values - low) * (MAX_SUPPORT / (high - low))).astype(np.intp), MAX_SUPPORT - 1
+        )
+        mass = np.bincount(index, probs, minlength=MAX_SUPPORT)
+        moment = np.bincount(index, values * probs, minlength=MAX_SUPPORT)
+        keep = mass > 0.0
+        return cls._trusted(tuple((moment[keep] / mass[keep]).tolist()), tuple(mass[keep].tolist()))
+
+    @classmethod
     def point(cls, value: float) -> Distribution:
         """The distribution that is ``value`` with certainty."""
         return cls._trusted((float(value),), (1.0,))
@@ -119,10 +148,21 @@ class Distribution:
     @classmethod
     def from_flat(cls, numbers: Iterable[float]) -> Distribution:
         """Build from TTAEMS's flat ``value probability value probability ...`` list."""
-        flat = list(numbers)
+        flat = [float(x) for x in numbers]
         if len(flat) % 2 != 0:
             raise DistributionError(f"{len(flat)} numbers given, expected value/probability pairs")
-        return cls(zip(flat[0::2], flat[1::2], strict=True))
+        values = tuple(flat[0::2])
+        probs = tuple(flat[1::2])
+        # Fast path for the usual case: increasing values, positive probabilities.
+        if (
+            values
+            and min(probs) > 0.0
+            and (len(values) == 1 or all(map(operator.lt, values, values[1:])))
+            and math.isfinite(math.fsum(flat))
+            and abs(math.fsum(probs) - 1.0) <= PROBABILITY_TOLERANCE
+        ):
+            return cls._trusted(values, probs)
+        return cls(zip(values, probs, strict=True))
 
     @classmethod
     def mixture(cls, components: Iterable[tuple[float, Distribution]]) -> Distribution:
@@ -160,8 +200,10 @@ class Distribution:
 
     @property
     def expected(self) -> float:
-        """The expected value."""
-        return math.fsum(v * p for v, p in zip(self._values, self._probs, strict=True))
+        """The expected value (computed once)."""
+        if self._mean is None:
+            self._mean = math.fsum(map(operator.mul, self._values, self._probs))
+        return self._mean
 
     @property
     def min(self) -> float:
@@ -180,7 +222,10 @@ class Distribution:
 
     def probability_at_most(self, bound: float) -> float:
         """``P(X <= bound)``."""
-        return sum(p for v, p in zip(self._values, self._probs, strict=True) if v <= bound)
+        values = self._values
+        if values[-1] <= bound:
+            return 1.0
+        return math.fsum(self._probs[: bisect_right(values, bound)])
 
     def probability_positive(self) -> float:
         """``P(X > 0)``: for a quality, the chance the node achieves something."""
@@ -195,6 +240,10 @@ class Distribution:
             return self + other._values[0]
         if len(self._values) == 1:
             return other + self._values[0]
+        if len(self._values) * len(other._values) > _NUMPY_FROM:
+            values = np.add.outer(self._values, other._values).ravel()
+            probs = np.multiply.outer(self._probs, other._probs).ravel()
+            return Distribution._from_arrays(values, probs)
         mass: dict[float, float] = {}
         get = mass.get
         for va, pa in zip(self._values, self._probs, strict=True):

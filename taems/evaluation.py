@@ -315,6 +315,21 @@ class _Run:
                     c_factor *= 1.0 + cp
         outcomes = method.outcomes
         bounded = deadline != float("inf")
+        if gate == 1.0 and q_factor == d_factor == c_factor == 1.0 and not bounded:
+            # Nothing changes the method: its marginals are cached on the model.
+            duration = method.duration
+            return MethodResult(
+                label=method.label,
+                agent=method.agent,
+                scheduled_start=planned,
+                start=start,
+                finish=start + duration,
+                quality=method.quality,
+                cost=method.cost,
+                duration=duration,
+                active=tuple(active),
+                outcome_quality=tuple((o.label, o.density, o.quality) for o in outcomes),
+            )
         per_outcome: list[tuple[str, float, Distribution]] = []
         qualities: list[tuple[float, Distribution]] = []
         on_time = 0.0

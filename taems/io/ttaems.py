@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import final
 
 from taems._exceptions import DistributionError, Location, ParseError, StructureError
 from taems.distribution import Distribution
-from taems.io._sexpr import Atom, SList, read
+from taems.io._sexpr import Node, Text, is_quoted, offset_of, read_fast, read_located
 from taems.model import (
     Agent,
     Attributes,
@@ -55,23 +55,41 @@ __all__ = ["Parsed", "SourceMap", "dumps", "load", "loads", "parse"]
 
 
 @final
-@dataclass(frozen=True)
 class SourceMap:
     """Where each spec and field of a parsed structure was written.
 
-    Attributes:
-        specs: spec label -> location of its ``(``.
-        fields: (spec label, field name) -> location of the field's ``(``.
+    Positions are only worked out when first asked for (by re-reading the text
+    with the located reader), so parsing a valid file pays nothing for them.
     """
 
-    specs: dict[str, Location] = field(default_factory=dict)
-    fields: dict[tuple[str, str], Location] = field(default_factory=dict)
+    __slots__ = ("_text", "_specs", "_fields")
+
+    def __init__(self, text: Text | None = None) -> None:
+        self._text = text
+        self._specs: dict[str, int] | None = None
+        self._fields: dict[tuple[str, str], int] = {}
+
+    def add(self, label: str, offset: int, fields: dict[str, int]) -> None:
+        """Record a spec (the first one wins when labels repeat)."""
+        if self._specs is None:
+            self._specs = {}
+        self._specs.setdefault(label, offset)
+        for name, at in fields.items():
+            self._fields.setdefault((label, name), at)
 
     def locate(self, label: str, field_name: str | None = None) -> Location | None:
         """The field's location if known, else the spec's, else ``None``."""
-        if field_name is not None and (label, field_name) in self.fields:
-            return self.fields[(label, field_name)]
-        return self.specs.get(label)
+        if self._text is None:
+            return None
+        if self._specs is None:
+            self._specs = {}
+            builder = _Builder(self)
+            for spec in read_located(self._text):
+                builder.spec(spec)
+        if field_name is not None and (label, field_name) in self._fields:
+            return self._text.locate(self._fields[(label, field_name)])
+        offset = self._specs.get(label)
+        return self._text.locate(offset) if offset is not None else None
 
 
 @final
@@ -112,11 +130,41 @@ def loads(text: str, *, file: str = "<string>") -> Structure:
 
 
 def parse(text: str, *, file: str = "<string>") -> Parsed:
-    """Parse TTAEMS ``text`` without checking references between specs."""
-    builder = _Builder(file)
-    for spec in read(text, file):
-        builder.spec(spec)
-    return Parsed(builder.structure(), builder.source)
+    """Parse TTAEMS ``text`` without checking references between specs.
+
+    Raises:
+        ParseError: the text is malformed (file, line, column, spec, expected).
+    """
+    source = Text(text, file)
+    tree = read_fast(text)
+    if tree is not None:
+        fast = _Builder(SourceMap(source), record=False)
+        try:
+            for spec in tree:
+                fast.spec(spec)
+            return Parsed(fast.structure(), fast.source)
+        except _Problem:
+            pass  # read it again, with positions, to say where
+    located = _Builder(SourceMap(source))
+    try:
+        for spec in read_located(source):
+            located.spec(spec)
+    except _Problem as problem:
+        raise ParseError(
+            source.locate(problem.offset), problem.spec, problem.expected, problem.found
+        ) from None
+    return Parsed(located.structure(), located.source)
+
+
+class _Problem(Exception):
+    """A parse error at an offset; :func:`parse` turns it into a :class:`ParseError`."""
+
+    def __init__(self, offset: int, spec: str, expected: str, found: str) -> None:
+        super().__init__(expected)
+        self.offset = offset
+        self.spec = spec
+        self.expected = expected
+        self.found = found
 
 
 # -- reading -----------------------------------------------------------------------------
@@ -125,81 +173,101 @@ def parse(text: str, *, file: str = "<string>") -> Parsed:
 class _Fields:
     """The fields of one spec, by lower-cased name, each read at most once."""
 
-    def __init__(self, spec: str, items: Iterable[Atom | SList], allowed: Iterable[str]) -> None:
+    def __init__(
+        self,
+        spec: str,
+        items: Iterable[Node],
+        allowed: _Allowed,
+        cache: dict[tuple[Node, ...], Distribution],
+    ) -> None:
         self.spec = spec
-        self.allowed = tuple(allowed)
-        self.values: dict[str, SList] = {}
+        self.cache = cache
+        self.allowed = allowed
+        self.values: dict[str, list[Node]] = {}
         self.order: list[str] = []
         for item in items:
-            if not isinstance(item, SList) or not item.items:
-                raise ParseError(_where(item), spec, "a field '(name value ...)'", _show(item))
-            head = item.items[0]
-            if not isinstance(head, Atom) or head.quoted:
-                raise ParseError(_where(head), spec, "a field name", _show(head))
-            name = head.text.lower()
-            if name not in self.allowed:
-                raise ParseError(
-                    head.location, spec, "one of the fields " + ", ".join(self.allowed), repr(name)
+            if not isinstance(item, list) or not item:
+                raise _Problem(_where(item), spec, "a field '(name value ...)'", _show(item))
+            head = item[0]
+            if not isinstance(head, str) or is_quoted(head):
+                raise _Problem(_where(head), spec, "a field name", _show(head))
+            name = head.lower()
+            if name not in self.allowed.names:
+                raise _Problem(
+                    offset_of(head),
+                    spec,
+                    "one of the fields " + ", ".join(self.allowed.order),
+                    repr(name),
                 )
             if name in self.values:
-                raise ParseError(
-                    head.location, spec, f"{name} at most once", f"a second ({name} ...)"
+                raise _Problem(
+                    offset_of(head), spec, f"{name} at most once", f"a second ({name} ...)"
                 )
             self.values[name] = item
             self.order.append(name)
 
-    def args(self, name: str) -> tuple[Atom | SList, ...]:
-        return self.values[name].items[1:]
+    def args(self, name: str) -> list[Node]:
+        return self.values[name][1:]
 
     def has(self, name: str) -> bool:
         return name in self.values
 
-    def location(self, name: str) -> Location:
-        return self.values[name].location
+    def field_offset(self, name: str) -> int:
+        return offset_of(self.values[name])
 
     def atom(self, name: str) -> str:
         args = self.args(name)
-        if len(args) != 1 or not isinstance(args[0], Atom):
-            raise ParseError(self.location(name), self.spec, f"({name} ID)", _count(args))
-        return args[0].text
+        if len(args) != 1 or not isinstance(args[0], str):
+            raise _Problem(self.field_offset(name), self.spec, f"({name} ID)", _count(args))
+        return args[0]
 
     def atoms(self, name: str) -> tuple[str, ...]:
         out = []
         for arg in self.args(name):
-            if not isinstance(arg, Atom):
-                raise ParseError(arg.location, self.spec, f"labels in ({name} ...)", "a list")
-            out.append(arg.text)
+            if not isinstance(arg, str):
+                raise _Problem(offset_of(arg), self.spec, f"labels in ({name} ...)", "a list")
+            out.append(arg)
         return tuple(out)
 
     def number(self, name: str) -> float:
         args = self.args(name)
-        if len(args) != 1 or not isinstance(args[0], Atom):
-            raise ParseError(self.location(name), self.spec, f"({name} NUMBER)", _count(args))
+        if len(args) != 1 or not isinstance(args[0], str):
+            raise _Problem(self.field_offset(name), self.spec, f"({name} NUMBER)", _count(args))
         return _number(args[0], self.spec, name)
 
     def flag(self, name: str) -> bool:
         if not self.has(name):
             return False
         if self.args(name):
-            raise ParseError(self.location(name), self.spec, f"({name}) with no value", "values")
+            raise _Problem(self.field_offset(name), self.spec, f"({name}) with no value", "values")
         return True
 
     def distribution(self, name: str) -> Distribution:
-        return _distribution(self.args(name), self.location(name), self.spec, name)
+        field = self.values[name]
+        key: tuple[Node, ...] | None = tuple(field)
+        try:
+            cached = self.cache.get(tuple(field))
+        except TypeError:  # a nested list: unhashable, and reported by _distribution
+            key, cached = None, None
+        if cached is None:
+            cached = _distribution(field[1:], field, self.spec, name)
+            if key is not None:
+                self.cache[key] = cached
+        return cached
 
     def optional(self, name: str, read: Callable[[str], float]) -> float | None:
         return read(name) if self.has(name) else None
 
 
-def _where(item: Atom | SList) -> Location:
-    return item.location
+def _where(item: Node) -> int:
+    return offset_of(item)
 
 
-def _show(item: Atom | SList) -> str:
-    return repr(item.text) if isinstance(item, Atom) else "a list"
+def _show(item: Node) -> str:
+    return repr(item) if isinstance(item, str) else "a list"
 
 
-def _count(args: tuple[Atom | SList, ...]) -> str:
+def _count(args: list[Node]) -> str:
     if not args:
         return "no value"
     if len(args) == 1:
@@ -207,29 +275,50 @@ def _count(args: tuple[Atom | SList, ...]) -> str:
     return f"{len(args)} values"
 
 
-def _number(atom: Atom | SList, spec: str, name: str) -> float:
-    if not isinstance(atom, Atom):
-        raise ParseError(atom.location, spec, f"a number in ({name} ...)", "a list")
+def _number(atom: Node, spec: str, name: str) -> float:
+    if not isinstance(atom, str):
+        raise _Problem(offset_of(atom), spec, f"a number in ({name} ...)", "a list")
     try:
-        value = float(atom.text)
+        value = float(atom)
     except ValueError:
         expected = f"a number in ({name} ...)"
-        raise ParseError(atom.location, spec, expected, repr(atom.text)) from None
-    if not math.isfinite(value) or atom.quoted:
-        raise ParseError(atom.location, spec, f"a finite number in ({name} ...)", repr(atom.text))
+        raise _Problem(offset_of(atom), spec, expected, repr(atom)) from None
+    if not math.isfinite(value) or is_quoted(atom):
+        raise _Problem(offset_of(atom), spec, f"a finite number in ({name} ...)", repr(atom))
     return value
 
 
-def _distribution(
-    args: tuple[Atom | SList, ...], location: Location, spec: str, name: str
-) -> Distribution:
-    numbers = [_number(a, spec, name) for a in args]
+def _distribution(args: list[Node], where: Node, spec: str, name: str) -> Distribution:
+    numbers: list[float] | None = None
+    if args and all(type(a) is str for a in args):  # the fast tree: plain strings
+        try:
+            numbers = [float(a) for a in args if isinstance(a, str)]
+        except ValueError:
+            numbers = None
+        if numbers is not None and not math.isfinite(math.fsum(numbers)):
+            numbers = None
+    if numbers is None:
+        numbers = [_number(a, spec, name) for a in args]
     if not numbers:
-        raise ParseError(location, spec, f"value/probability pairs in ({name} ...)", "no value")
+        raise _Problem(
+            offset_of(where), spec, f"value/probability pairs in ({name} ...)", "no value"
+        )
     try:
         return Distribution.from_flat(numbers)
     except DistributionError as error:
-        raise ParseError(location, spec, f"a distribution in ({name} ...)", str(error)) from None
+        expected = f"a distribution in ({name} ...)"
+        raise _Problem(offset_of(where), spec, expected, str(error)) from None
+
+
+@final
+class _Allowed:
+    """The fields a spec accepts: in order (for messages) and as a set (for lookup)."""
+
+    __slots__ = ("order", "names")
+
+    def __init__(self, *names: str) -> None:
+        self.order = names
+        self.names = frozenset(names)
 
 
 _NODE_COMMON = (
@@ -242,12 +331,12 @@ _NODE_COMMON = (
     "nonlocal",
     "weighting_factor",
 )
-_TASK_FIELDS = (*_NODE_COMMON, "subtasks", "qaf")
-_METHOD_FIELDS = (*_NODE_COMMON, "outcomes")
+_TASK_FIELDS = _Allowed(*_NODE_COMMON, "subtasks", "qaf")
+_METHOD_FIELDS = _Allowed(*_NODE_COMMON, "outcomes")
 _NLE_FIELDS = ("label", "agent", "from", "from_outcome", "to", "delay")
 _POWERS = ("quality_power", "duration_power", "cost_power")
-_RESOURCE_FIELDS = ("label", "agent", "state", "depleted_at", "overloaded_at")
-_COMMITMENT_FIELDS = (
+_RESOURCE_FIELDS = _Allowed("label", "agent", "state", "depleted_at", "overloaded_at")
+_COMMITMENT_FIELDS = _Allowed(
     "label",
     "type",
     "from_agent",
@@ -258,8 +347,10 @@ _COMMITMENT_FIELDS = (
     "earliest_start_time",
     "deadline",
 )
-_CRITERIA_FIELDS = ("label", "agent", "quality_weight", "cost_weight", "duration_weight")
-_OUTCOME_FIELDS = ("density", "quality_distribution", "duration_distribution", "cost_distribution")
+_CRITERIA_FIELDS = _Allowed("label", "agent", "quality_weight", "cost_weight", "duration_weight")
+_OUTCOME_FIELDS = _Allowed(
+    "density", "quality_distribution", "duration_distribution", "cost_distribution"
+)
 _RESOURCE_MODELS = {
     "per_time_unit": ResourceModel.PER_TIME_UNIT,
     "per_time_click": ResourceModel.PER_TIME_UNIT,
@@ -292,9 +383,11 @@ _SPECS = (
 class _Builder:
     """Collects specs in file order, by kind."""
 
-    def __init__(self, file: str) -> None:
-        self.file = file
-        self.source = SourceMap()
+    def __init__(self, source: SourceMap, *, record: bool = True) -> None:
+        self.source = source
+        self.record = record
+        # Equal distribution texts share one (immutable) Distribution.
+        self.cache: dict[tuple[Node, ...], Distribution] = {}
         self.agents: list[Agent] = []
         self.nodes: list[Task | Method] = []
         self.nles: list[Interrelationship] = []
@@ -316,17 +409,17 @@ class _Builder:
             attributes=tuple(self.attributes),
         )
 
-    def spec(self, spec: SList) -> None:
-        if not spec.items or not isinstance(spec.items[0], Atom):
-            found = "()" if not spec.items else "a list"
-            raise ParseError(spec.location, "", "a spec name such as spec_task", found)
-        head = spec.items[0]
-        name = head.text.lower()
+    def spec(self, spec: list[Node]) -> None:
+        if not spec or not isinstance(spec[0], str):
+            found = "()" if not spec else "a list"
+            raise _Problem(offset_of(spec), "", "a spec name such as spec_task", found)
+        head = spec[0]
+        name = head.lower()
         if name not in _SPECS:
-            raise ParseError(head.location, "", "one of " + ", ".join(_SPECS), repr(head.text))
-        body = spec.items[1:]
+            raise _Problem(offset_of(head), "", "one of " + ", ".join(_SPECS), repr(head))
+        body = spec[1:]
         if name == "spec_agent":
-            f = self._fields(name, body, ("label",), spec)
+            f = self._fields(name, body, _Allowed("label"), spec)
             self.agents.append(Agent(label=f.atom("label")))
         elif name in ("spec_task_group", "spec_task"):
             self.nodes.append(self._task(name, body, spec))
@@ -359,16 +452,13 @@ class _Builder:
         else:
             self.attributes.append(self._attributes(name, body, spec))
 
-    def _fields(
-        self, name: str, body: tuple[Atom | SList, ...], allowed: Iterable[str], spec: SList
-    ) -> _Fields:
-        f = _Fields(name, body, allowed)
+    def _fields(self, name: str, body: list[Node], allowed: _Allowed, spec: list[Node]) -> _Fields:
+        f = _Fields(name, body, allowed, self.cache)
         if not f.has("label"):
-            raise ParseError(spec.location, name, "a (label ID) field", "none")
+            raise _Problem(offset_of(spec), name, "a (label ID) field", "none")
         label = f.atom("label")
-        self.source.specs.setdefault(label, spec.location)
-        for field_name in f.values:
-            self.source.fields.setdefault((label, field_name), f.location(field_name))
+        if self.record:
+            self.source.add(label, offset_of(spec), {n: offset_of(v) for n, v in f.values.items()})
         return f
 
     def _node_common(self, f: _Fields) -> dict[str, object]:
@@ -383,7 +473,7 @@ class _Builder:
             "is_nonlocal": f.flag("nonlocal"),
         }
 
-    def _task(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Task:
+    def _task(self, name: str, body: list[Node], spec: list[Node]) -> Task:
         f = self._fields(name, body, _TASK_FIELDS, spec)
         qaf = Qaf.Q_SUM
         if f.has("qaf"):
@@ -391,8 +481,11 @@ class _Builder:
             try:
                 qaf = Qaf(text)
             except ValueError:
-                raise ParseError(
-                    f.location("qaf"), name, "a QAF: " + ", ".join(q.value for q in Qaf), repr(text)
+                raise _Problem(
+                    f.field_offset("qaf"),
+                    name,
+                    "a QAF: " + ", ".join(q.value for q in Qaf),
+                    repr(text),
                 ) from None
         return Task.model_validate(
             {
@@ -403,7 +496,7 @@ class _Builder:
             }
         )
 
-    def _method(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Method:
+    def _method(self, name: str, body: list[Node], spec: list[Node]) -> Method:
         f = self._fields(name, body, _METHOD_FIELDS, spec)
         outcomes = []
         if f.has("outcomes"):
@@ -411,14 +504,14 @@ class _Builder:
                 outcomes.append(self._outcome(name, item))
         return Method.model_validate({**self._node_common(f), "outcomes": tuple(outcomes)})
 
-    def _outcome(self, spec: str, item: Atom | SList) -> Outcome:
-        if not isinstance(item, SList) or not item.items or not isinstance(item.items[0], Atom):
-            raise ParseError(item.location, spec, "an outcome '(ID (density N) ...)'", _show(item))
-        label = item.items[0].text
-        f = _Fields(spec, item.items[1:], _OUTCOME_FIELDS)
+    def _outcome(self, spec: str, item: Node) -> Outcome:
+        if not isinstance(item, list) or not item or not isinstance(item[0], str):
+            raise _Problem(offset_of(item), spec, "an outcome '(ID (density N) ...)'", _show(item))
+        label = item[0]
+        f = _Fields(spec, item[1:], _OUTCOME_FIELDS, self.cache)
         density = f.number("density") if f.has("density") else 1.0
         if not 0.0 <= density <= 1.0:
-            raise ParseError(f.location("density"), spec, "a density in [0, 1]", repr(density))
+            raise _Problem(f.field_offset("density"), spec, "a density in [0, 1]", repr(density))
         zero = Distribution.point(0.0)
         return Outcome(
             label=label,
@@ -432,16 +525,16 @@ class _Builder:
             cost=f.distribution("cost_distribution") if f.has("cost_distribution") else zero,
         )
 
-    def _ends(self, f: _Fields, name: str, spec: SList) -> tuple[str, str]:
+    def _ends(self, f: _Fields, name: str, spec: list[Node]) -> tuple[str, str]:
         for end in ("from", "to"):
             if not f.has(end):
-                raise ParseError(spec.location, name, f"a ({end} ID) field", "none")
+                raise _Problem(offset_of(spec), name, f"a ({end} ID) field", "none")
         return f.atom("from"), f.atom("to")
 
-    def _nle(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Interrelationship:
+    def _nle(self, name: str, body: list[Node], spec: list[Node]) -> Interrelationship:
         kind = NleKind(name[5:])
         powered = kind in (NleKind.FACILITATES, NleKind.HINDERS, NleKind.LIMITS)
-        f = self._fields(name, body, (*_NLE_FIELDS, *(_POWERS if powered else ())), spec)
+        f = self._fields(name, body, _Allowed(*_NLE_FIELDS, *(_POWERS if powered else ())), spec)
         source, target = self._ends(f, name, spec)
         return Interrelationship(
             kind=kind,
@@ -456,22 +549,23 @@ class _Builder:
             cost_power=f.distribution("cost_power") if f.has("cost_power") else None,
         )
 
-    def _resource_effect(
-        self, name: str, body: tuple[Atom | SList, ...], spec: SList
-    ) -> Interrelationship:
+    def _resource_effect(self, name: str, body: list[Node], spec: list[Node]) -> Interrelationship:
         kind = NleKind(name[5:])
         synonym = kind.value
-        f = self._fields(name, body, (*_NLE_FIELDS, "amount", synonym, "model"), spec)
+        f = self._fields(name, body, _Allowed(*_NLE_FIELDS, "amount", synonym, "model"), spec)
         source, target = self._ends(f, name, spec)
         if f.has("amount") and f.has(synonym):
-            raise ParseError(f.location(synonym), name, f"amount or {synonym}, not both", "both")
+            raise _Problem(f.field_offset(synonym), name, f"amount or {synonym}, not both", "both")
         amount_field = "amount" if f.has("amount") else synonym
         model = ResourceModel.PER_TIME_UNIT
         if f.has("model"):
             text = f.atom("model").lower()
             if text not in _RESOURCE_MODELS:
-                raise ParseError(
-                    f.location("model"), name, "per_time_unit or duration_independent", repr(text)
+                raise _Problem(
+                    f.field_offset("model"),
+                    name,
+                    "per_time_unit or duration_independent",
+                    repr(text),
                 )
             model = _RESOURCE_MODELS[text]
         return Interrelationship(
@@ -486,18 +580,18 @@ class _Builder:
             model=model,
         )
 
-    def _commitment(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Commitment:
+    def _commitment(self, name: str, body: list[Node], spec: list[Node]) -> Commitment:
         f = self._fields(name, body, _COMMITMENT_FIELDS, spec)
         if not f.has("task"):
-            raise ParseError(spec.location, name, "a (task ID) field", "none")
+            raise _Problem(offset_of(spec), name, "a (task ID) field", "none")
         kind = CommitmentType.DEADLINE
         if f.has("type"):
             text = f.atom("type").lower()
             try:
                 kind = CommitmentType(text)
             except ValueError:
-                raise ParseError(
-                    f.location("type"),
+                raise _Problem(
+                    f.field_offset("type"),
                     name,
                     "a type: " + ", ".join(t.value for t in CommitmentType),
                     repr(text),
@@ -515,43 +609,35 @@ class _Builder:
             received=name == "spec_nonlocal_commitment",
         )
 
-    def _schedule(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> ScheduleSpec:
-        f = self._fields(name, body, ("label", "agent", "schedule_elements"), spec)
+    def _schedule(self, name: str, body: list[Node], spec: list[Node]) -> ScheduleSpec:
+        f = self._fields(name, body, _Allowed("label", "agent", "schedule_elements"), spec)
         elements = []
         if f.has("schedule_elements"):
             for item in f.args("schedule_elements"):
-                if (
-                    not isinstance(item, SList)
-                    or not item.items
-                    or not isinstance(item.items[0], Atom)
-                ):
-                    raise ParseError(
-                        item.location, name, "an element '(METHOD (start_time N))'", _show(item)
+                if not isinstance(item, list) or not item or not isinstance(item[0], str):
+                    raise _Problem(
+                        offset_of(item), name, "an element '(METHOD (start_time N))'", _show(item)
                     )
-                element = _Fields(name, item.items[1:], ("start_time",))
+                element = _Fields(name, item[1:], _Allowed("start_time"), self.cache)
                 if not element.has("start_time"):
-                    raise ParseError(item.location, name, "a (start_time N) field", "none")
-                elements.append(
-                    ScheduleElement(method=item.items[0].text, start=element.number("start_time"))
-                )
+                    raise _Problem(offset_of(item), name, "a (start_time N) field", "none")
+                elements.append(ScheduleElement(method=item[0], start=element.number("start_time")))
         return ScheduleSpec(
             label=f.atom("label"),
             agent=f.atom("agent") if f.has("agent") else "",
             elements=tuple(elements),
         )
 
-    def _criteria(
-        self, name: str, body: tuple[Atom | SList, ...], spec: SList
-    ) -> EvaluationCriteria:
+    def _criteria(self, name: str, body: list[Node], spec: list[Node]) -> EvaluationCriteria:
         f = self._fields(name, body, _CRITERIA_FIELDS, spec)
-        positions = [_CRITERIA_FIELDS.index(n) for n in f.order]
+        positions = [_CRITERIA_FIELDS.order.index(n) for n in f.order]
         for before, after, field_name in zip(positions, positions[1:], f.order[1:], strict=False):
             if after < before:
-                raise ParseError(
-                    f.location(field_name),
+                raise _Problem(
+                    f.field_offset(field_name),
                     name,
-                    "fields in the order " + ", ".join(_CRITERIA_FIELDS),
-                    f"({field_name} ...) after ({_CRITERIA_FIELDS[before]} ...)",
+                    "fields in the order " + ", ".join(_CRITERIA_FIELDS.order),
+                    f"({field_name} ...) after ({_CRITERIA_FIELDS.order[before]} ...)",
                 )
         return EvaluationCriteria(
             label=f.atom("label"),
@@ -561,28 +647,28 @@ class _Builder:
             duration_weight=f.number("duration_weight") if f.has("duration_weight") else 0.0,
         )
 
-    def _attributes(self, name: str, body: tuple[Atom | SList, ...], spec: SList) -> Attributes:
+    def _attributes(self, name: str, body: list[Node], spec: list[Node]) -> Attributes:
         names = []
         for item in body:
-            if isinstance(item, SList) and item.items and isinstance(item.items[0], Atom):
-                names.append(item.items[0].text.lower())
-        f = self._fields(name, body, dict.fromkeys(["label", *names]), spec)
+            if isinstance(item, list) and item and isinstance(item[0], str):
+                names.append(item[0].lower())
+        f = self._fields(name, body, _Allowed("label", *dict.fromkeys(names)), spec)
         values: list[tuple[str, str | float]] = []
         for field_name in f.order:
             if field_name == "label":
                 continue
             args = f.args(field_name)
-            if len(args) != 1 or not isinstance(args[0], Atom):
-                raise ParseError(
-                    f.location(field_name), name, f"({field_name} VALUE)", _count(args)
+            if len(args) != 1 or not isinstance(args[0], str):
+                raise _Problem(
+                    f.field_offset(field_name), name, f"({field_name} VALUE)", _count(args)
                 )
             atom = args[0]
-            value: str | float = atom.text
-            if not atom.quoted:
+            value: str | float = atom
+            if not is_quoted(atom):
                 try:
-                    value = float(atom.text)
+                    value = float(atom)
                 except ValueError:
-                    value = atom.text
+                    value = atom
             values.append((field_name, value))
         return Attributes(label=f.atom("label"), values=tuple(values))
 
