@@ -21,7 +21,7 @@ Handler = Callable[[argparse.Namespace], int]
 """A command's entry point: parsed arguments in, exit code out."""
 
 # Subcommand modules, in the order they appear in ``agentrt --help``.
-_COMMAND_MODULES: tuple[str, ...] = ()
+_COMMAND_MODULES: tuple[str, ...] = ("agentrt.cli.taems_cmd",)
 
 
 class _CommandModule(Protocol):
