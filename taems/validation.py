@@ -31,14 +31,14 @@ def validate(structure: Structure, source: SourceMap | None = None) -> tuple[Str
     where = source if source is not None else SourceMap()
     issues: list[StructureIssue] = []
 
-    def report(label: str, message: str, field: str | None = None) -> None:
-        location: Location | None = where.locate(label, field)
+    def report(label: str, message: str, field: str | None = None, occurrence: int = 0) -> None:
+        location: Location | None = where.locate(label, field, occurrence=occurrence)
         issues.append(StructureIssue(label, message, location))
 
     nodes: dict[str, Task | Method] = {}
     for node in structure.nodes:
         if node.label in nodes:
-            report(node.label, "label used by two nodes", "label")
+            report(node.label, "label used by two nodes", "label", occurrence=1)
         nodes[node.label] = node
     resources = {r.label for r in structure.resources}
     agents = {a.label for a in structure.agents}
@@ -77,7 +77,7 @@ def validate(structure: Structure, source: SourceMap | None = None) -> tuple[Str
     seen_nles: set[str] = set()
     for nle in structure.interrelationships:
         if nle.label in seen_nles:
-            report(nle.label, "label used by two interrelationships", "label")
+            report(nle.label, "label used by two interrelationships", "label", occurrence=1)
         seen_nles.add(nle.label)
         if nle.kind in _NODE_EFFECTS:
             ends = (("from", nle.source, "node"), ("to", nle.target, "node"))

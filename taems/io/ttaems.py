@@ -66,19 +66,24 @@ class SourceMap:
 
     def __init__(self, text: Text | None = None) -> None:
         self._text = text
-        self._specs: dict[str, int] | None = None
-        self._fields: dict[tuple[str, str], int] = {}
+        self._specs: dict[str, list[int]] | None = None
+        self._fields: dict[tuple[str, str], list[int]] = {}
 
     def add(self, label: str, offset: int, fields: dict[str, int]) -> None:
-        """Record a spec (the first one wins when labels repeat)."""
+        """Record a spec; specs sharing a label are kept in file order."""
         if self._specs is None:
             self._specs = {}
-        self._specs.setdefault(label, offset)
+        self._specs.setdefault(label, []).append(offset)
         for name, at in fields.items():
-            self._fields.setdefault((label, name), at)
+            self._fields.setdefault((label, name), []).append(at)
 
-    def locate(self, label: str, field_name: str | None = None) -> Location | None:
-        """The field's location if known, else the spec's, else ``None``."""
+    def locate(
+        self, label: str, field_name: str | None = None, *, occurrence: int = 0
+    ) -> Location | None:
+        """Where the field (else the spec) of the ``occurrence``-th spec ``label`` is.
+
+        ``None`` when the structure was not read from text or nothing matches.
+        """
         if self._text is None:
             return None
         if self._specs is None:
@@ -86,10 +91,14 @@ class SourceMap:
             builder = _Builder(self)
             for spec in read_located(self._text):
                 builder.spec(spec)
-        if field_name is not None and (label, field_name) in self._fields:
-            return self._text.locate(self._fields[(label, field_name)])
-        offset = self._specs.get(label)
-        return self._text.locate(offset) if offset is not None else None
+        if field_name is not None:
+            fields = self._fields.get((label, field_name), [])
+            if occurrence < len(fields):
+                return self._text.locate(fields[occurrence])
+        specs = self._specs.get(label, [])
+        if occurrence < len(specs):
+            return self._text.locate(specs[occurrence])
+        return None
 
 
 @final
