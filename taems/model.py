@@ -166,6 +166,14 @@ class Method(BaseModel):
     weighting_factor: float = 1.0
     is_nonlocal: bool = False
 
+    def model_copy(
+        self, *, update: Mapping[str, object] | None = None, deep: bool = False
+    ) -> Method:
+        """A copy with ``update`` applied; cached marginals are recomputed for it."""
+        copy = super().model_copy(update=update, deep=deep)
+        _drop_cached(copy, ("quality", "duration", "cost"))
+        return copy
+
     @cached_property
     def quality(self) -> Distribution:
         """The marginal quality distribution over all outcomes, before any effect."""
@@ -180,6 +188,12 @@ class Method(BaseModel):
     def cost(self) -> Distribution:
         """The marginal cost distribution over all outcomes, before any effect."""
         return Distribution.mixture((o.density, o.cost) for o in self.outcomes)
+
+
+def _drop_cached(model: BaseModel, names: tuple[str, ...]) -> None:
+    """Forget ``cached_property`` values that ``model_copy`` copied from the original."""
+    for name in names:
+        model.__dict__.pop(name, None)
 
 
 Node = Annotated[Task | Method, Field(discriminator="kind")]
@@ -312,6 +326,14 @@ class Structure(BaseModel):
     schedules: tuple[ScheduleSpec, ...] = ()
     criteria: tuple[EvaluationCriteria, ...] = ()
     attributes: tuple[Attributes, ...] = ()
+
+    def model_copy(
+        self, *, update: Mapping[str, object] | None = None, deep: bool = False
+    ) -> Structure:
+        """A copy with ``update`` applied; its index is rebuilt, not shared."""
+        copy = super().model_copy(update=update, deep=deep)
+        _drop_cached(copy, ("index",))
+        return copy
 
     @cached_property
     def index(self) -> StructureIndex:
