@@ -113,18 +113,21 @@ class Distribution:
     @classmethod
     def _from_mass(cls, mass: dict[float, float]) -> Distribution:
         """Build from a value -> probability map, dropping zeros and bounding the support."""
-        items = sorted((v, p) for v, p in mass.items() if p > 0.0)
-        if not items:
-            return cls._trusted((0.0,), (1.0,))
+        items = sorted(mass.items())
+        if min(mass.values()) <= 0.0:
+            items = [(v, p) for v, p in items if p > 0.0]
+            if not items:
+                return cls._trusted((0.0,), (1.0,))
         if len(items) > MAX_SUPPORT:
             items = _bin(items)
-        return cls._trusted(tuple(v for v, _ in items), tuple(p for _, p in items))
+        values, probs = zip(*items, strict=True)
+        return cls._trusted(values, probs)
 
     @classmethod
-    def _from_arrays(cls, values: NDArray[np.float64], probs: NDArray[np.float64]) -> Distribution:
-        """Build from unsorted arrays (equal values allowed), bounding the support."""
-        low = float(values.min())
-        high = float(values.max())
+    def _from_arrays(
+        cls, values: NDArray[np.float64], probs: NDArray[np.float64], low: float, high: float
+    ) -> Distribution:
+        """Build from unsorted arrays (equal values allowed) with known bounds."""
         if high == low:
             return cls.point(low)
         if len(values) <= MAX_SUPPORT:
@@ -132,9 +135,8 @@ class Distribution:
             mass = np.bincount(inverse, probs)
             keep = mass > 0.0
             return cls._trusted(tuple(support[keep].tolist()), tuple(mass[keep].tolist()))
-        index = np.minimum(
-            ((values - low) * (MAX_SUPPORT / (high - low))).astype(np.intp), MAX_SUPPORT - 1
-        )
+        index = ((values - low) * (MAX_SUPPORT / (high - low))).astype(np.intp)
+        np.minimum(index, MAX_SUPPORT - 1, out=index)
         mass = np.bincount(index, probs, minlength=MAX_SUPPORT)
         moment = np.bincount(index, values * probs, minlength=MAX_SUPPORT)
         keep = mass > 0.0
@@ -172,16 +174,31 @@ class Distribution:
         densities combine into a method's marginal quality.
         """
         mass: dict[float, float] = {}
+        get = mass.get
         total = 0.0
         for weight, dist in components:
             total += weight
             if weight <= 0.0:
                 continue
+            if len(dist._values) == 1:
+                v = dist._values[0]
+                mass[v] = get(v, 0.0) + weight
+                continue
             for v, p in zip(dist._values, dist._probs, strict=True):
-                mass[v] = mass.get(v, 0.0) + weight * p
+                mass[v] = get(v, 0.0) + weight * p
         if abs(total - 1.0) > PROBABILITY_TOLERANCE:
             raise DistributionError(f"mixture weights sum to {total:.9g}, expected 1")
         return cls._from_mass(mass)
+
+    def or_zero(self, keep: float) -> Distribution:
+        """``X`` with probability ``keep``, else 0: a quality an NLE or deadline may void."""
+        if keep >= 1.0:
+            return self
+        if keep <= 0.0:
+            return Distribution.point(0.0)
+        mass = {v: p * keep for v, p in zip(self._values, self._probs, strict=True)}
+        mass[0.0] = mass.get(0.0, 0.0) + (1.0 - keep)
+        return Distribution._from_mass(mass)
 
     @property
     def pairs(self) -> tuple[tuple[float, float], ...]:
@@ -243,7 +260,9 @@ class Distribution:
         if len(self._values) * len(other._values) > _NUMPY_FROM:
             values = np.add.outer(self._values, other._values).ravel()
             probs = np.multiply.outer(self._probs, other._probs).ravel()
-            return Distribution._from_arrays(values, probs)
+            low = self._values[0] + other._values[0]
+            high = self._values[-1] + other._values[-1]
+            return Distribution._from_arrays(values, probs, low, high)
         mass: dict[float, float] = {}
         get = mass.get
         for va, pa in zip(self._values, self._probs, strict=True):
@@ -274,11 +293,14 @@ class Distribution:
 
     def at_least(self, floor: float) -> Distribution:
         """``max(X, floor)``: a start time that cannot be earlier than ``floor``."""
-        if self._values[0] >= floor:
+        values = self._values
+        if values[0] >= floor:
             return self
-        if self._values[-1] <= floor:
+        if values[-1] <= floor:
             return Distribution.point(floor)
-        return self.map(lambda v: v if v > floor else floor)
+        cut = bisect_right(values, floor)  # values[:cut] <= floor < values[cut:]
+        below = math.fsum(self._probs[:cut])
+        return Distribution._trusted((float(floor), *values[cut:]), (below, *self._probs[cut:]))
 
     def maximum(self, other: Distribution) -> Distribution:
         """``max(X, Y)`` of two independent distributions (CDFs multiply)."""

@@ -343,7 +343,7 @@ class _Run:
             on_time += outcome.density * p_time
             keep = gate * p_time
             if keep < 1.0:
-                q = Distribution.mixture(((keep, q), (1.0 - keep, _ZERO)))
+                q = q.or_zero(keep)
             per_outcome.append((outcome.label, outcome.density, q))
             qualities.append((outcome.density, q))
         if len(outcomes) == 1:
@@ -429,9 +429,7 @@ class _Run:
                 quality = Distribution.mixture((d / sum(x for x, _ in parts), q) for d, q in parts)
             else:
                 weight, quality = p_time, result.quality
-            if weight >= 1.0:
-                return quality
-            return Distribution.mixture(((weight, quality), (1.0 - weight, _ZERO)))
+            return quality.or_zero(weight)
         children = [
             _Child(
                 self._snapshot(child, nle, target, start).scale(
