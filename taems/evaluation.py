@@ -315,6 +315,21 @@ class _Run:
                     c_factor *= 1.0 + cp
         outcomes = method.outcomes
         bounded = deadline != float("inf")
+        if gate == 1.0 and q_factor == d_factor == c_factor == 1.0 and not bounded:
+            # Nothing changes the method: its marginals are cached on the model.
+            duration = method.duration
+            return MethodResult(
+                label=method.label,
+                agent=method.agent,
+                scheduled_start=planned,
+                start=start,
+                finish=start + duration,
+                quality=method.quality,
+                cost=method.cost,
+                duration=duration,
+                active=tuple(active),
+                outcome_quality=tuple((o.label, o.density, o.quality) for o in outcomes),
+            )
         per_outcome: list[tuple[str, float, Distribution]] = []
         qualities: list[tuple[float, Distribution]] = []
         on_time = 0.0
@@ -328,7 +343,7 @@ class _Run:
             on_time += outcome.density * p_time
             keep = gate * p_time
             if keep < 1.0:
-                q = Distribution.mixture(((keep, q), (1.0 - keep, _ZERO)))
+                q = q.or_zero(keep)
             per_outcome.append((outcome.label, outcome.density, q))
             qualities.append((outcome.density, q))
         if len(outcomes) == 1:
@@ -414,9 +429,7 @@ class _Run:
                 quality = Distribution.mixture((d / sum(x for x, _ in parts), q) for d, q in parts)
             else:
                 weight, quality = p_time, result.quality
-            if weight >= 1.0:
-                return quality
-            return Distribution.mixture(((weight, quality), (1.0 - weight, _ZERO)))
+            return quality.or_zero(weight)
         children = [
             _Child(
                 self._snapshot(child, nle, target, start).scale(
