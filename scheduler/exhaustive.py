@@ -25,7 +25,7 @@ from taems.model import Commitment, Structure
 
 __all__ = ["MAX_SEQUENCES", "TooLargeError", "exhaustive_schedule", "sequence_count"]
 
-MAX_SEQUENCES = 200_000
+MAX_SEQUENCES = 50_000
 """The most orders the exhaustive scheduler will try before refusing."""
 
 
