@@ -276,7 +276,11 @@ class HelpRequester(OneShotBehaviour):
             )
         )
         for request in requests:
+            await self.ready(request.to_agent)
             self.exchanges.append(await self._negotiate(request))
+
+    async def ready(self, helper: str) -> None:
+        """Wait until ``helper`` can be asked (override; the default does not wait)."""
 
     async def _negotiate(self, request: CoordinationRequest) -> Exchange:
         verdicts: list[Verdict] = []
