@@ -53,7 +53,7 @@ async def test_police_a_and_b_agree_on_the_help_across_processes(
 ) -> None:
     police(processes, "Police-B", criteria="quality=0.5")
     police(processes, "Police-A", criteria="quality=0.5,duration=0.4,cost=0.1", request=True)
-    reports = {}
+    reports: dict[AID, dict[str, object]] = {}
     while len(reports) < 2:
         message = await tester.inbox.get()
         assert message.sender is not None
