@@ -64,4 +64,4 @@ async def test_police_a_and_b_agree_on_the_help_across_processes(
     assert a["commitments"] == b["commitments"] == [["Help-Remove-Blockage-Team", 1.0, 6.0]]
     assert a["plan"] == [["Move-To-Blockage", 0.0, 1.0], ["Remove-Blockage-Team", 1.0, 6.0]]
     assert (a["finish_time"], a["quality"], a["cost"]) == (6.0, 11.0, 6.0)
-    assert b["plan"][0] == ["Help-Remove-Blockage-Team", 1.0, 6.0]
+    assert b["plan"] == [["Help-Remove-Blockage-Team", 1.0, 6.0], ["Patrol-North", 6.0, 10.0]]
