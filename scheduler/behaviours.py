@@ -68,6 +68,7 @@ from taems.model import Commitment, Structure
 __all__ = [
     "ONTOLOGY",
     "ContentError",
+    "Exchange",
     "HelpRequester",
     "HelpResponder",
     "Planner",

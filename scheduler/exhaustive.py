@@ -15,10 +15,10 @@ import math
 from collections.abc import Mapping, Sequence
 from itertools import permutations
 
+from scheduler._run import Run
 from scheduler.alternatives import alternatives
 from scheduler.construction import place
 from scheduler.criteria import Criteria
-from scheduler.dtc import _Run
 from scheduler.result import ScheduleResult
 from taems.evaluation import Observed
 from taems.model import Commitment, Structure
@@ -40,7 +40,7 @@ def sequence_count(
     commitments: Sequence[Commitment] = (),
 ) -> int:
     """How many orders :func:`exhaustive_schedule` would try on this input."""
-    run = _Run(structure, Criteria(), agent, commitments, 0.0, {})
+    run = Run(structure, Criteria(), agent, commitments, 0.0, {})
     return sum(math.factorial(len(todo)) for todo in _todo_sets(run))
 
 
@@ -68,7 +68,7 @@ def exhaustive_schedule(
     Raises:
         TooLargeError: more than ``limit`` orders to try.
     """
-    run = _Run(structure, criteria, agent, commitments, now, executed or {})
+    run = Run(structure, criteria, agent, commitments, now, executed or {})
     todo_sets = _todo_sets(run)
     total = sum(math.factorial(len(todo)) for todo in todo_sets)
     if total > limit:
@@ -89,7 +89,7 @@ def exhaustive_schedule(
     return run.result(timed_out=False)
 
 
-def _chosen_sets(run: _Run) -> list[frozenset[str]]:
+def _chosen_sets(run: Run) -> list[frozenset[str]]:
     every = alternatives(
         run.view,
         run.criteria,
@@ -101,7 +101,7 @@ def _chosen_sets(run: _Run) -> list[frozenset[str]]:
     return run.candidates(every)
 
 
-def _todo_sets(run: _Run) -> list[tuple[str, ...]]:
+def _todo_sets(run: Run) -> list[tuple[str, ...]]:
     view = run.view
     return [
         tuple(
