@@ -1,0 +1,71 @@
+"""The scheduler on the shared TAEMS corpus, and on the benchmark's random structures."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+
+import taems
+from scheduler import Criteria, schedule
+from tests.taems.corpus import Case, cases
+
+QUALITY = Criteria(quality=1.0)
+BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "scheduler.py"
+
+
+@pytest.mark.parametrize("case", cases(), ids=lambda c: c.name)
+def test_the_best_schedule_earns_at_least_the_corpus_schedule(case: Case) -> None:
+    structure = case.structure
+    agent = structure.node(case.root).agent if case.root is not None else None
+    known = taems.evaluate(
+        structure, case.schedule, commitments=case.commitments, root=case.root
+    ).expected_quality
+    best = schedule(structure, QUALITY, agent=agent, commitments=case.commitments).best
+    assert best is not None
+    assert best.quality >= known - 1e-9
+    # The figures a schedule reports are taems.evaluate's for its elements.
+    again = taems.evaluate(
+        structure,
+        [(e.method, e.start) for e in best.elements],
+        commitments=case.commitments,
+        root=case.root,
+    )
+    assert (best.quality, best.cost, best.finish_time) == (
+        again.expected_quality,
+        again.expected_cost,
+        again.expected_finish,
+    )
+
+
+@pytest.fixture(scope="module")
+def benchmark() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("scheduler_benchmark", BENCHMARK)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_heuristic_is_within_a_tenth_of_the_optimum_on_small_random_structures(
+    benchmark: ModuleType, seed: int
+) -> None:
+    structure = benchmark.random_structure(6, seed)
+    for criteria in benchmark.CRITERIA:
+        ratio = benchmark.ratio_to_optimum(structure, criteria)
+        assert ratio is not None
+        assert ratio >= 0.9
+
+
+def test_the_benchmark_runs_and_prints_its_figures(
+    benchmark: ModuleType, capsys: pytest.CaptureFixture[str]
+) -> None:
+    benchmark.main(benchmark.Config(sizes=(5,), seeds=2, exhaustive_up_to=5))
+    out = capsys.readouterr().out
+    assert "ms/schedule" in out
+    assert "up to 10 methods: ratio to optimal avg" in out
