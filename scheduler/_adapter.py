@@ -17,7 +17,6 @@ scheduler works on the view.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 from scheduler._view import (
@@ -158,7 +157,7 @@ def _method(node: Method, agent: str | None, est: float, deadline: float, order:
         duration=node.duration.expected,
         cost=node.cost.expected,
         est=est,
-        deadline=deadline if math.isfinite(deadline) else math.inf,
+        deadline=deadline,
         order=order,
     )
 

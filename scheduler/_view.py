@@ -14,7 +14,6 @@ that uses them is deterministic; deadlines are ``math.inf`` when none applies.
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -153,5 +152,3 @@ class View:
         """The effects of ``kind`` whose source is ``label``, in declaration order."""
         return tuple(e for e in self.out_of.get(label, ()) if e.kind is kind)
 
-
-NO_DEADLINE = math.inf

@@ -56,7 +56,7 @@ def alternatives(
     done: Mapping[str, float],
     keep_all: bool = False,
 ) -> dict[str, list[Alternative]]:
-    """Alternatives for every node of ``view``, best first by ``criteria``.
+    """Alternatives for the root of ``view`` and the nodes under it, by ``criteria``.
 
     Args:
         view: The structure.
@@ -69,13 +69,11 @@ def alternatives(
             is then ignored.
 
     Returns:
-        For each task and method label, its alternatives; a node with none
-        cannot earn quality.
+        For the root and every node under it, its alternatives, best first; a
+        node with none cannot earn quality.
     """
     builder = _Builder(view, criteria, focus, available, done, keep_all)
     builder.node(view.root)
-    for label in view.tasks:
-        builder.node(label)
     return builder.memo
 
 

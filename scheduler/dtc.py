@@ -59,7 +59,8 @@ def schedule(
         structure: A validated TAEMS structure (one agent's view or several agents').
         criteria: What a good schedule is.
         agent: Whose task groups to schedule; ``None`` schedules every task group
-            and treats every method not marked nonlocal as local.
+            and treats every method not marked nonlocal as local (all on one
+            timeline, one method at a time).
         commitments: Commitments besides the structure's own. One on a method this
             agent runs is an obligation (the method is scheduled inside its window);
             one on a nonlocal method is a promise (what it enables can run).
