@@ -31,7 +31,7 @@ import taems  # noqa: E402
 from scheduler import Criteria, TooLargeError, exhaustive_schedule, rate, schedule  # noqa: E402
 
 QAFS = ("q_max", "q_sum", "q_min", "q_seq_sum", "q_exactly_one", "q_sum_all", "q_seq_min")
-EXHAUSTIVE_LIMIT = 5_000  # orders per exhaustive run; larger structures are skipped (counted)
+EXHAUSTIVE_LIMIT = 40_000  # orders per exhaustive run; larger structures are skipped (counted)
 CRITERIA = (
     Criteria(quality=0.5, duration=0.4, cost=0.1),
     Criteria(quality=1.0),

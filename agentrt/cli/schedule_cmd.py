@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from PIL import Image, ImageDraw
@@ -40,6 +41,13 @@ def register(commands: Commands) -> None:
         help="weights and bounds, e.g. quality=0.5,duration=0.4,cost=0.1",
     )
     parser.add_argument("--top", type=int, default=10, help="how many schedules to print")
+    parser.add_argument(
+        "--budget",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="anytime search: stop after this long with the best found so far",
+    )
     parser.add_argument("--gantt", type=Path, default=None, help="draw the best as a PNG here")
     parser.add_argument(
         "--commit",
@@ -59,7 +67,14 @@ def _run(args: argparse.Namespace) -> int:
     try:
         criteria = _criteria(args.criteria, structure, args.agent)
         commitments = [_commitment(text, args.agent) for text in args.commit]
-        result = schedule(structure, criteria, agent=args.agent, commitments=commitments)
+        result = schedule(
+            structure,
+            criteria,
+            agent=args.agent,
+            commitments=commitments,
+            budget=args.budget,
+            clock=time.monotonic,
+        )
     except (CriteriaError, ValueError) as error:
         print(f"agentrt taems schedule: {args.file}: {error}", file=sys.stderr)
         return 2

@@ -59,3 +59,13 @@ def test_bad_input_is_named_and_exits_2(
 def test_a_missing_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["taems", "schedule", str(tmp_path / "none.ttaems")]) == 2
     assert "none.ttaems" in capsys.readouterr().err
+
+
+def test_a_zero_budget_returns_the_first_schedule_as_timed_out(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # A spent budget is noticed at the first check, after the first schedule is built.
+    code = main(["taems", "schedule", POLICE, "--agent", "Police-A", "--budget", "0"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert out.startswith("status: timed_out, 1 schedules")

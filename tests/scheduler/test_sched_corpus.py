@@ -8,6 +8,8 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import taems
 from scheduler import Criteria, schedule
@@ -69,3 +71,25 @@ def test_the_benchmark_runs_and_prints_its_figures(
     out = capsys.readouterr().out
     assert "ms/schedule" in out
     assert "up to 10 methods: ratio to optimal avg" in out
+
+
+@settings(max_examples=25, deadline=None)
+@given(size=st.integers(min_value=1, max_value=14), seed=st.integers(0, 10_000))
+def test_every_ranked_schedule_is_a_timeline_and_the_ranking_is_sorted(
+    benchmark: ModuleType, size: int, seed: int
+) -> None:
+    structure = benchmark.random_structure(size, seed)
+    criteria = Criteria(quality=0.5, duration=0.4, cost=0.1)
+    result = schedule(structure, criteria, now=1.0)
+    assert result == schedule(structure, criteria, now=1.0)
+    ratings = [s.rating for s in result.ranked]
+    assert ratings == sorted(ratings, reverse=True)
+    index = structure.index
+    for item in result.ranked:
+        labels = item.methods
+        assert len(set(labels)) == len(labels)
+        for before, after in zip(item.elements, item.elements[1:], strict=False):
+            assert after.start >= before.finish - 1e-9  # one method at a time
+        for element in item.elements:
+            est, _ = index.window(element.method)
+            assert element.start >= max(1.0, est) - 1e-9
