@@ -236,3 +236,31 @@ def test_json_structural_error_is_a_structure_error() -> None:
     text = '{"nodes": [{"kind": "task", "label": "T", "subtasks": ["Ghost"]}]}'
     with pytest.raises(taems.StructureError, match="unknown subtask 'Ghost'"):
         loads_json(text)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_fast_and_located_readers_build_the_same_tree(path: Path) -> None:
+    from taems.io._sexpr import Text, read_fast, read_located
+
+    text = path.read_text()
+    assert read_fast(text) == read_located(Text(text, path.name))
+
+
+def test_the_fast_reader_declines_what_it_cannot_carry() -> None:
+    from taems.io._sexpr import read_fast
+
+    assert read_fast('(spec_agent (label "A B"))') is None
+    assert read_fast("(spec_agent (label A)") is None
+    assert read_fast("(a) b") is None
+    assert read_fast("(a ()) ; (b") == [["a", []]]
+
+
+def test_readme_taems_example_runs_as_written(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(SCENARIOS.parent)
+    readme = (SCENARIOS.parent / "README.md").read_text()
+    section = readme.split("## TAEMS", 1)[1]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(code, "README.md", "exec"), {})  # noqa: S102 - our own documentation
+    assert capsys.readouterr().out.splitlines()[0] == "11.0 6.0 6.0"
