@@ -4,8 +4,8 @@
 one agent or several: a method's owner is its ``agent``), plus optional
 commitments and already-executed methods with observed outcomes, and computes
 ``../shared/TAEMS.md`` sections 2 to 4. It is a pure function and is written for
-the scheduler, which calls it many times per run (10,000 methods in well under a
-second).
+the scheduler, which calls it many times per run (target: a 10,000-method
+schedule in under a second, see ``benchmarks/taems.py``).
 
 The choices the sources leave open, made here **[agentrt]**:
 
@@ -18,10 +18,12 @@ The choices the sources leave open, made here **[agentrt]**:
   qualities combine children's distributions by joint sum/max/min as if
   independent, and cross-agent times are compared as independent variables.
 * **NLE activation** is judged at the target's start: the probability that the
-  source has quality > 0 by then (after ``delay``). A method earlier in the same
-  agent's sequence with no delay has always finished by then. A task's quality
-  "by then" is its QAF over its methods, each counted with the probability that it
-  has finished. enables/disables then mix the target's quality with 0; the
+  source has quality > 0 by then (after ``delay``). Methods are evaluated in order
+  of scheduled start, so a source scheduled to start after the target is treated
+  as not yet done, even if the target ends up starting later than scheduled. A
+  method earlier in the same agent's sequence with no delay has always finished by
+  then. A task's quality "by then" is its QAF over its methods, each counted with
+  the probability that it has finished. enables/disables then mix the target's quality with 0; the
   facilitates/hinders ratio is ``r = E[Q_source by then] / Qmax(source)`` and the
   powers are used by their expected values (``../shared/TAEMS.md`` section 3).
 * **Nonlocal sources** have no timeline here: a commitment on the source
@@ -36,7 +38,10 @@ The choices the sources leave open, made here **[agentrt]**:
 * **Resources** are judged on the expected timeline: limits apply when the level
   is out of bounds at the method's expected start or at any point up to its
   expected finish. To know who overlaps whom, the schedule is evaluated once
-  without limits to get expected times, then again with them.
+  without limits to get expected times, then again with them. A
+  ``per_time_unit`` amount flows evenly while the method runs; a
+  ``duration_independent`` amount is taken (or given) whole at its start. A
+  non-consumable resource gets the amount back when the method ends.
 * **QAF timing** (``q_last``, ``q_seq_*``) uses expected start and finish times;
   a task's start is its earliest child start and its finish its latest child
   finish. A task child counts as finished when any method below it ran.
@@ -110,6 +115,10 @@ class MethodResult:
         on_time: Probability that it finishes by its effective deadline.
         active: Labels of the NLEs with a non-zero effect on it.
         observed: Whether it had already run (its values are then certain).
+        outcome_quality: ``(outcome label, density, quality)`` per outcome, after
+            effects; what an NLE with ``from_outcome`` looks at. For an observed
+            method every outcome carries the observed quality (which outcome
+            happened is not recorded).
     """
 
     label: str
@@ -258,26 +267,22 @@ class _Run:
         self.done = done
         self.levels = levels
         self.results: dict[str, MethodResult] = {}
-        self.position: dict[str, int] = {}
 
     def run(self, entries: list[tuple[float, int, str]]) -> dict[str, MethodResult]:
-        last: dict[str, tuple[int, Distribution]] = {}
-        for step, (planned, _, label) in enumerate(entries):
+        """Evaluate every entry in (start, input order) order; each agent is a chain."""
+        last: dict[str, Distribution] = {}
+        for planned, _, label in entries:
             method = self.index.methods[label]
             observed = self.done.get(label)
             if observed is not None:
                 result = _observed_result(method, observed)
             else:
-                previous = last.get(method.agent)
-                result = self._method(method, planned, previous[1] if previous else None, step)
+                result = self._method(method, planned, last.get(method.agent))
             self.results[label] = result
-            self.position[label] = step
-            last[method.agent] = (step, result.finish)
+            last[method.agent] = result.finish
         return self.results
 
-    def _method(
-        self, method: Method, planned: float, after: Distribution | None, step: int
-    ) -> MethodResult:
+    def _method(self, method: Method, planned: float, after: Distribution | None) -> MethodResult:
         est, deadline = self.index.window(method.label)
         floor = max(planned, est)
         start = after.at_least(floor) if after is not None else Distribution.point(floor)
