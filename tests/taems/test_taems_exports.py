@@ -77,3 +77,12 @@ def test_taems_update_exports() -> None:
         "learn_outcome",
         "update_outcome",
     ]
+
+
+def test_distribution_doctests_pass() -> None:
+    import doctest
+
+    import taems.distribution
+
+    failures, tried = doctest.testmod(taems.distribution)
+    assert tried > 0 and failures == 0
