@@ -27,7 +27,7 @@ import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import final
+from typing import NoReturn, final
 
 from taems._exceptions import DistributionError, Location, ParseError, StructureError
 from taems.distribution import Distribution
@@ -192,28 +192,40 @@ class _Fields:
         self.spec = spec
         self.cache = cache
         self.allowed = allowed
-        self.values: dict[str, list[Node]] = {}
-        self.order: list[str] = []
+        values: dict[str, list[Node]] = {}
+        self.values = values
+        names = allowed.names
         for item in items:
-            if not isinstance(item, list) or not item:
-                raise _Problem(_where(item), spec, "a field '(name value ...)'", _show(item))
-            head = item[0]
-            if not isinstance(head, str) or is_quoted(head):
-                raise _Problem(_where(head), spec, "a field name", _show(head))
-            name = head.lower()
-            if name not in self.allowed.names:
-                raise _Problem(
-                    offset_of(head),
-                    spec,
-                    "one of the fields " + ", ".join(self.allowed.order),
-                    repr(name),
-                )
-            if name in self.values:
-                raise _Problem(
-                    offset_of(head), spec, f"{name} at most once", f"a second ({name} ...)"
-                )
-            self.values[name] = item
-            self.order.append(name)
+            if type(item) is list and item and type(item[0]) is str:
+                name = item[0].lower()  # the fast tree: plain lists and strings
+            else:
+                if not isinstance(item, list) or not item:
+                    raise _Problem(_where(item), spec, "a field '(name value ...)'", _show(item))
+                head = item[0]
+                if not isinstance(head, str) or is_quoted(head):
+                    raise _Problem(_where(head), spec, "a field name", _show(head))
+                name = head.lower()
+            if name not in names or name in values:
+                self._reject(item, name)
+            values[name] = item
+
+    def _reject(self, item: list[Node], name: str) -> NoReturn:
+        head = item[0]
+        if name in self.values:
+            raise _Problem(
+                offset_of(head), self.spec, f"{name} at most once", f"a second ({name} ...)"
+            )
+        raise _Problem(
+            offset_of(head),
+            self.spec,
+            "one of the fields " + ", ".join(self.allowed.order),
+            repr(name),
+        )
+
+    @property
+    def order(self) -> list[str]:
+        """Field names in the order written."""
+        return list(self.values)
 
     def args(self, name: str) -> list[Node]:
         return self.values[name][1:]
