@@ -4,18 +4,25 @@ Prints the time to parse the TTAEMS text, to print it back, and to evaluate a fu
 schedule (every method, four agents, each running its methods back to back), and
 each time's ratio to the issue's target of 1 s.
 
-Run from the repository root: ``.venv/bin/python -m benchmarks.taems [--methods N]``
-(as a module, so that ``import taems`` finds the package, not this file).
+Run: ``.venv/bin/python benchmarks/taems.py [--methods N]`` (or ``-m benchmarks.taems``
+from the repository root).
 """
 
 from __future__ import annotations
 
 import argparse
 import random
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
-import taems
+if __name__ == "__main__" and not __package__:
+    # Run as a script, this file's directory comes first on sys.path and this file
+    # would shadow the ``taems`` package: look in the repository root instead.
+    sys.path[0] = str(Path(__file__).resolve().parents[1])
+
+import taems  # noqa: E402
 
 TARGET_SECONDS = 1.0
 QAFS = ("q_sum", "q_max", "q_min", "q_sum_all", "q_seq_sum", "q_exactly_one", "q_last")

@@ -123,3 +123,11 @@ def test_cli_dot_writes_a_file(
     )
     assert "ran 1-6" in out.read_text()
     assert capsys.readouterr().out.strip() == f"wrote DOT text to {out}"
+
+
+def test_the_benchmark_runs_on_a_small_structure(capsys: pytest.CaptureFixture[str]) -> None:
+    from benchmarks.taems import main as benchmark
+
+    benchmark(200, 1, 1)
+    out = capsys.readouterr().out
+    assert "methods: 200" in out and "evaluate, structure reused" in out
