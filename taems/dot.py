@@ -7,24 +7,17 @@ labelled arrows. Given an :class:`~taems.Evaluation` it adds what ran when and w
 what outcome (filled methods, start-finish, expected quality) and a summary of the
 schedule's quality, cost and duration.
 
-:func:`render` is the adapter to the ``dot`` program: SVG/PNG/PDF when Graphviz is
-installed, otherwise it writes the DOT text next to the requested file and says
-so, because Graphviz is optional.
+Drawing the text is the job of :func:`taems.io.graphviz.render`, the adapter to the
+``dot`` program, so this module stays pure.
 """
 
 from __future__ import annotations
-
-import shutil
-import subprocess
-from dataclasses import dataclass
-from pathlib import Path
-from typing import final
 
 from taems.distribution import Distribution
 from taems.evaluation import Evaluation
 from taems.model import Method, NleKind, Structure, Task
 
-__all__ = ["Rendered", "render", "to_dot"]
+__all__ = ["to_dot"]
 
 _NLE_COLOURS = {
     NleKind.ENABLES: "darkgreen",
@@ -35,7 +28,6 @@ _NLE_COLOURS = {
     NleKind.CONSUMES: "gray40",
     NleKind.PRODUCES: "gray40",
 }
-_FORMATS = frozenset({"svg", "png", "pdf"})
 
 
 def to_dot(structure: Structure, evaluation: Evaluation | None = None, *, title: str = "") -> str:
@@ -142,53 +134,3 @@ def _dist(distribution: Distribution) -> str:
 
 def _escape(text: str) -> str:
     return text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-
-
-@final
-@dataclass(frozen=True, slots=True)
-class Rendered:
-    """What :func:`render` wrote.
-
-    Attributes:
-        path: The file written.
-        rendered: True when Graphviz drew it; False when DOT text was written instead.
-        message: A line for the user saying what happened.
-    """
-
-    path: Path
-    rendered: bool
-    message: str
-
-
-def render(dot: str, output: Path) -> Rendered:
-    """Write ``dot`` to ``output``: drawn by Graphviz for .svg/.png/.pdf, else as text.
-
-    Without the ``dot`` program the DOT text goes to ``output`` with the suffix
-    ``.dot`` and the message says how to draw it later.
-
-    Raises:
-        OSError: the file cannot be written.
-        subprocess.CalledProcessError: Graphviz rejected the input.
-    """
-    fmt = output.suffix.lower().lstrip(".")
-    if fmt not in _FORMATS:
-        output.write_text(dot, encoding="utf-8")
-        return Rendered(output, False, f"wrote DOT text to {output}")
-    program = shutil.which("dot")
-    if program is None:
-        fallback = output.with_suffix(".dot")
-        fallback.write_text(dot, encoding="utf-8")
-        return Rendered(
-            fallback,
-            False,
-            f"Graphviz 'dot' is not installed: wrote DOT text to {fallback} instead of "
-            f"{output} (install graphviz, then: dot -T{fmt} {fallback} -o {output})",
-        )
-    subprocess.run(
-        [program, f"-T{fmt}", "-o", str(output)],
-        input=dot.encode("utf-8"),
-        check=True,
-        capture_output=True,
-        timeout=60,
-    )
-    return Rendered(output, True, f"rendered {output} with Graphviz")

@@ -14,7 +14,8 @@ import sys
 from pathlib import Path
 
 import taems
-from taems.dot import render, to_dot
+from taems.dot import to_dot
+from taems.io.graphviz import render
 from taems.io.structured import load_any
 
 from . import Commands

@@ -86,3 +86,11 @@ def test_distribution_doctests_pass() -> None:
 
     failures, tried = doctest.testmod(taems.distribution)
     assert tried > 0 and failures == 0
+
+
+def test_taems_dot_and_graphviz_exports() -> None:
+    import taems.dot
+    import taems.io.graphviz
+
+    assert taems.dot.__all__ == ["to_dot"]
+    assert sorted(taems.io.graphviz.__all__) == ["Rendered", "render"]

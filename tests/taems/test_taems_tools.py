@@ -7,7 +7,8 @@ import pytest
 
 import taems
 from agentrt.cli import main
-from taems.dot import render, to_dot
+from taems.dot import to_dot
+from taems.io.graphviz import render
 from tests.taems.corpus import SCENARIOS
 
 POLICE = SCENARIOS / "police.ttaems"
