@@ -54,6 +54,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import final
 
 from taems._exceptions import EvaluationError
@@ -150,6 +151,8 @@ class MethodResult:
 @dataclass(frozen=True, slots=True)
 class Evaluation:
     """The result of :func:`evaluate`.
+
+    Both mappings are read-only views: an evaluation is a value.
 
     Attributes:
         methods: Each scheduled or executed method's result, in execution order.
@@ -705,8 +708,8 @@ def _summarise(
     for last in finish_by_agent.values():
         finish = finish.maximum(last)
     return Evaluation(
-        methods=results,
-        node_quality=qualities,
+        methods=MappingProxyType(results),
+        node_quality=MappingProxyType(qualities),
         quality=quality,
         cost=cost,
         duration=finish + (-start),

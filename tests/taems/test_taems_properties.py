@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 import taems
 from taems.io import dumps_json, dumps_toml, loads_json, loads_toml
+from tests.taems.corpus import SCENARIOS
 from tests.taems.strategies import distributions, structures
 
 D = taems.Distribution
@@ -135,3 +136,93 @@ def test_adding_a_method_to_a_sum_never_lowers_its_quality(structure: taems.Stru
         assert (
             both.node_quality[node.label].expected >= first.node_quality[node.label].expected - 1e-9
         )
+
+
+_POLICE_TEXT = (SCENARIOS / "police.ttaems").read_text()
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.text(alphabet='()"; \nabqx0.1-_', max_size=80))
+def test_arbitrary_text_parses_or_raises_a_taems_error(text: str) -> None:
+    try:
+        taems.loads(text)
+    except (taems.ParseError, taems.StructureError):
+        pass
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(min_value=0, max_value=len(_POLICE_TEXT) - 1), st.integers(1, 5))
+def test_a_damaged_file_parses_or_raises_a_located_error(start: int, length: int) -> None:
+    damaged = _POLICE_TEXT[:start] + _POLICE_TEXT[start + length :]
+    try:
+        taems.loads(damaged, file="police.ttaems")
+    except taems.ParseError as error:
+        assert error.location.file == "police.ttaems"
+        assert 1 <= error.location.line <= damaged.count("\n") + 1
+    except taems.StructureError as error:
+        assert all(issue.location is not None for issue in error.issues), str(error)
+
+
+def test_structures_are_hashable_values_whatever_was_cached() -> None:
+    a = taems.load(SCENARIOS / "police.ttaems")
+    b = taems.load(SCENARIOS / "police.ttaems")
+    a.index.window("Patrol-South")
+    assert a.method("Move-To-Blockage").quality.expected == 1.0
+    assert a == b and hash(a) == hash(b)
+
+
+_TOKENS = [
+    "(",
+    "(",
+    "(",
+    ")",
+    ")",
+    ")",
+    "spec_task_group",
+    "spec_task",
+    "spec_method",
+    "spec_enables",
+    "spec_facilitates",
+    "spec_consumes",
+    "spec_consumable_resource",
+    "spec_commitment",
+    "spec_schedule",
+    "spec_attributes",
+    "spec_evaluation_criteria",
+    "label",
+    "agent",
+    "subtasks",
+    "qaf",
+    "q_max",
+    "q_seq_sum",
+    "outcomes",
+    "density",
+    "quality_distribution",
+    "duration_distribution",
+    "nonlocal",
+    "from",
+    "to",
+    "amount",
+    "task",
+    "deadline",
+    "schedule_elements",
+    "start_time",
+    "quality_weight",
+    "A",
+    "B",
+    "o",
+    "1",
+    "0.5",
+    "-2",
+    "x",
+]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.sampled_from(_TOKENS), max_size=40))
+def test_token_soup_parses_or_raises_a_taems_error(tokens: list[str]) -> None:
+    try:
+        structure = taems.loads(" ".join(tokens))
+    except (taems.ParseError, taems.StructureError):
+        return
+    assert taems.loads(taems.dumps(structure)) == structure
