@@ -144,7 +144,11 @@ def _found(error: Mapping[str, object]) -> str:
 
 
 def _locate(data: object, loc: Sequence[int | str], text: str, file: str) -> Location:
-    """The line of the entry at fault: the first label along ``loc``, searched in the text."""
+    """The line of the field at fault: found after the label of the entry it belongs to.
+
+    Validation errors carry a path, not a position, so the entry is found by its
+    label in the text and the field by its key after that.
+    """
     label: str | None = None
     node = data
     for step in loc:
@@ -156,8 +160,22 @@ def _locate(data: object, loc: Sequence[int | str], text: str, file: str) -> Loc
             continue
         if isinstance(node, dict) and isinstance(node.get("label"), str):
             label = node["label"]
-    found = _find(text, label, file) if label is not None else None
-    return found if found is not None else Location(file, 1, 1)
+    begin = 0
+    if label is not None:
+        for quoted in (json.dumps(label), f"'{label}'"):
+            found = text.find(quoted)
+            if found >= 0:
+                begin = found
+                break
+    key = next((step for step in reversed(loc) if isinstance(step, str)), None)
+    if key is not None:
+        match = re.compile(rf'(^|\n)\s*"?{re.escape(key)}"?\s*[=:]').search(text, begin)
+        if match is not None:
+            begin = match.start() + len(match.group(1))
+            begin += len(text[begin:]) - len(text[begin:].lstrip())
+    line = text.count("\n", 0, begin) + 1
+    column = begin - (text.rfind("\n", 0, begin) + 1) + 1
+    return Location(file, line, column)
 
 
 def _find(text: str, label: str, file: str) -> Location | None:

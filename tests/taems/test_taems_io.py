@@ -220,7 +220,7 @@ def test_toml_unknown_field_is_an_error_with_its_line() -> None:
     text = '[[nodes]]\nkind = "method"\nlabel = "M"\ncolour = "red"\n'
     with pytest.raises(taems.ParseError) as caught:
         loads_toml(text, file="x.toml")
-    assert caught.value.location.line == 3
+    assert (caught.value.location.line, caught.value.location.column) == (4, 1)
     assert "nodes.0.method.colour" in caught.value.spec
     assert "extra inputs are not permitted" in caught.value.expected
 
@@ -264,3 +264,12 @@ def test_readme_taems_example_runs_as_written(
     code = section.split("```python\n", 1)[1].split("```", 1)[0]
     exec(compile(code, "README.md", "exec"), {})  # noqa: S102 - our own documentation
     assert capsys.readouterr().out.splitlines()[0] == "11.0 6.0 6.0"
+
+
+def test_json_field_error_points_at_the_field_of_its_entry() -> None:
+    structure = taems.load(SCENARIOS / "police.ttaems")
+    text = dumps_json(structure).replace('"q_max"', '"q_mux"')
+    with pytest.raises(taems.ParseError) as caught:
+        loads_json(text, file="p.json")
+    line = text.splitlines()[caught.value.location.line - 1]
+    assert '"qaf": "q_mux"' in line
