@@ -162,11 +162,9 @@ def _locate(data: object, loc: Sequence[int | str], text: str, file: str) -> Loc
             label = node["label"]
     begin = 0
     if label is not None:
-        for quoted in (json.dumps(label), f"'{label}'"):
-            found = text.find(quoted)
-            if found >= 0:
-                begin = found
-                break
+        found = _find(text, label, file)
+        if found is not None:
+            begin = _offset(text, found)
     key = next((step for step in reversed(loc) if isinstance(step, str)), None)
     if key is not None:
         match = re.compile(rf'(^|\n)\s*"?{re.escape(key)}"?\s*[=:]').search(text, begin)
@@ -179,13 +177,23 @@ def _locate(data: object, loc: Sequence[int | str], text: str, file: str) -> Loc
 
 
 def _find(text: str, label: str, file: str) -> Location | None:
-    for quoted in (json.dumps(label), f"'{label}'"):
-        index = text.find(quoted)
-        if index >= 0:
-            line = text.count("\n", 0, index) + 1
-            column = index - (text.rfind("\n", 0, index) + 1) + 1
-            return Location(file, line, column)
-    return None
+    """Where ``label = "X"`` (TOML) or ``"label": "X"`` (JSON) is written."""
+    quoted = "|".join(re.escape(q) for q in (json.dumps(label), f"'{label}'"))
+    match = re.search(rf'"?label"?\s*[=:]\s*(?:{quoted})', text)
+    if match is None:
+        return None
+    index = match.start()
+    line = text.count("\n", 0, index) + 1
+    column = index - (text.rfind("\n", 0, index) + 1) + 1
+    return Location(file, line, column)
+
+
+def _offset(text: str, location: Location) -> int:
+    """The text offset of a 1-based line and column."""
+    start = 0
+    for _ in range(location.line - 1):
+        start = text.index("\n", start) + 1
+    return start + location.column - 1
 
 
 def _table(out: list[str], name: str, table: Mapping[str, _Json]) -> None:
