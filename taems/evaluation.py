@@ -218,9 +218,13 @@ def evaluate(
 
     Raises:
         EvaluationError: a label is not a method of the structure, is a nonlocal
-            placeholder, or appears twice.
+            placeholder, or appears twice; or the subtask graph has an unknown
+            child or a cycle (possible only for a structure never validated).
     """
     index = structure.index
+    problem = index.graph_problem()
+    if problem is not None:
+        raise EvaluationError(f"cannot evaluate: {problem}")
     done = dict(executed) if executed is not None else {}
     entries: list[tuple[float, int, str]] = []
     seen: set[str] = set()

@@ -362,7 +362,16 @@ class StructureIndex:
         out_of: label -> interrelationships whose source is that label, file order.
     """
 
-    __slots__ = ("nodes", "methods", "parents", "resources", "into", "out_of", "_timing")
+    __slots__ = (
+        "nodes",
+        "methods",
+        "parents",
+        "resources",
+        "into",
+        "out_of",
+        "_timing",
+        "_graph_problem",
+    )
 
     def __init__(self, structure: Structure) -> None:
         self.nodes: Mapping[str, Task | Method] = {n.label: n for n in structure.nodes}
@@ -388,6 +397,54 @@ class StructureIndex:
             k: tuple(v) for k, v in out_of.items()
         }
         self._timing: dict[str, tuple[float, float]] = {}
+        self._graph_problem: str | None | bool = False  # False: not checked yet
+
+    def graph_problem(self) -> str | None:
+        """Why the structure cannot be evaluated (unknown child, cycle, dangling NLE), or ``None``.
+
+        Checked once per structure; :func:`taems.evaluate` refuses such a graph,
+        which only a structure built by hand without :func:`taems.validate` can have.
+        """
+        if self._graph_problem is not False:
+            return self._graph_problem if isinstance(self._graph_problem, str) else None
+        problem: str | None = None
+        state: dict[str, int] = {}  # 1 on the current path, 2 done
+        for root in self.nodes:
+            if problem is not None or root in state:
+                continue
+            stack = [(root, iter(self._children(root)))]
+            state[root] = 1
+            while stack and problem is None:
+                label, children = stack[-1]
+                child = next(children, None)
+                if child is None:
+                    state[label] = 2
+                    stack.pop()
+                elif child not in self.nodes:
+                    problem = f"task {label!r} has unknown subtask {child!r}"
+                elif state.get(child) == 1:
+                    problem = f"cycle in subtasks through {label!r} and {child!r}"
+                elif child not in state:
+                    state[child] = 1
+                    stack.append((child, iter(self._children(child))))
+        for nles in self.into.values():
+            for nle in nles:
+                if problem is not None:
+                    break
+                if nle.kind is NleKind.LIMITS:
+                    known = nle.source in self.resources and nle.target in self.methods
+                elif nle.kind in (NleKind.CONSUMES, NleKind.PRODUCES):
+                    known = nle.source in self.methods and nle.target in self.resources
+                else:
+                    known = nle.source in self.nodes and nle.target in self.nodes
+                if not known:
+                    problem = f"{nle.kind.value} {nle.label!r} names an unknown or wrong spec"
+        self._graph_problem = problem
+        return problem
+
+    def _children(self, label: str) -> tuple[str, ...]:
+        node = self.nodes[label]
+        return node.subtasks if isinstance(node, Task) else ()
 
     def window(self, label: str) -> tuple[float, float]:
         """``(effective earliest start, effective deadline)`` of a node.

@@ -6,6 +6,8 @@ from hypothesis import strategies as st
 
 import taems
 
+D = taems.Distribution
+
 _values = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
 _weights = st.integers(min_value=1, max_value=20)
 _labels = st.from_regex(r"[A-Za-z][A-Za-z0-9_\-]{0,8}", fullmatch=True)
@@ -106,6 +108,16 @@ def structures(draw: st.DrawFn) -> taems.Structure:
             target="R",
             amount=draw(distributions(nonnegative=True, size=2)),
             model=draw(st.sampled_from(list(taems.ResourceModel))),
+        )
+    )
+    nles.append(
+        taems.Interrelationship(
+            kind=taems.NleKind.LIMITS,
+            label="limit",
+            source="R",
+            target=draw(st.sampled_from(method_names)),
+            quality_power=D.point(0.5),
+            duration_power=D.point(1.0),
         )
     )
     return taems.Structure(

@@ -302,3 +302,31 @@ def test_a_nonlocal_task_in_a_tree_earns_the_committed_quality() -> None:
     assert taems.evaluate(structure, [("Mine", 0)], commitments=[promise]).expected_quality == 5.0
     too_late = promise.model_copy(update={"deadline": 12.0})
     assert taems.evaluate(structure, [("Mine", 0)], commitments=[too_late]).expected_quality == 2.0
+
+
+def test_an_unvalidated_structure_with_a_cycle_or_unknown_child_is_refused() -> None:
+    m = taems.Method(label="M", outcomes=(taems.Outcome(label="o", density=1.0),))
+    cycle = taems.Structure(
+        nodes=(
+            taems.Task(label="T", subtasks=("U", "M")),
+            taems.Task(label="U", subtasks=("T",)),
+            m,
+        )
+    )
+    with pytest.raises(taems.EvaluationError, match="cycle in subtasks"):
+        taems.evaluate(cycle, [("M", 0)])
+    ghost = taems.Structure(nodes=(taems.Task(label="T", subtasks=("Ghost",)), m))
+    with pytest.raises(taems.EvaluationError, match="unknown subtask 'Ghost'"):
+        taems.evaluate(ghost, [("M", 0)])
+
+
+def test_an_unvalidated_structure_with_a_dangling_nle_is_refused() -> None:
+    m = taems.Method(label="M", outcomes=(taems.Outcome(label="o", density=1.0),))
+    dangling = taems.Structure(
+        nodes=(taems.Task(label="T", subtasks=("M",)), m),
+        interrelationships=(
+            taems.Interrelationship(kind=taems.NleKind.ENABLES, label="e", source="X", target="M"),
+        ),
+    )
+    with pytest.raises(taems.EvaluationError, match="enables 'e' names an unknown"):
+        taems.evaluate(dangling, [("M", 0)])
