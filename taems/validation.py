@@ -11,24 +11,45 @@ declared agents (only when the file declares any agent).
 
 from __future__ import annotations
 
+from typing import Protocol
+
 from taems._exceptions import Location, StructureIssue
 from taems.distribution import PROBABILITY_TOLERANCE
-from taems.io.ttaems import SourceMap
 from taems.model import Method, NleKind, Structure, Task
 
-__all__ = ["validate"]
+__all__ = ["Locator", "validate"]
+
+
+class Locator(Protocol):
+    """Where specs were written; :class:`taems.io.SourceMap` is the implementation."""
+
+    def locate(
+        self, label: str, field_name: str | None = None, *, occurrence: int = 0
+    ) -> Location | None:
+        """The location of a spec's field (or of the spec), ``None`` if unknown."""
+        ...
+
+
+class _Nowhere:
+    """The locator of a structure that was not read from text."""
+
+    def locate(
+        self, label: str, field_name: str | None = None, *, occurrence: int = 0
+    ) -> Location | None:
+        return None
+
 
 _NODE_EFFECTS = (NleKind.ENABLES, NleKind.DISABLES, NleKind.FACILITATES, NleKind.HINDERS)
 _POWERED = (NleKind.FACILITATES, NleKind.HINDERS, NleKind.LIMITS)
 
 
-def validate(structure: Structure, source: SourceMap | None = None) -> tuple[StructureIssue, ...]:
-    """Check ``structure``; ``source`` (from :func:`taems.io.parse`) adds locations.
+def validate(structure: Structure, source: Locator | None = None) -> tuple[StructureIssue, ...]:
+    """Check ``structure``; ``source`` (a parse's :class:`taems.io.SourceMap`) adds locations.
 
     Returns:
         Every issue found, empty when the structure is consistent.
     """
-    where = source if source is not None else SourceMap()
+    where: Locator = source if source is not None else _Nowhere()
     issues: list[StructureIssue] = []
 
     def report(label: str, message: str, field: str | None = None, occurrence: int = 0) -> None:
@@ -125,7 +146,7 @@ def validate(structure: Structure, source: SourceMap | None = None) -> tuple[Str
 
 
 def _cycles(
-    structure: Structure, nodes: dict[str, Task | Method], where: SourceMap
+    structure: Structure, nodes: dict[str, Task | Method], where: Locator
 ) -> list[StructureIssue]:
     """One issue per cycle found in the subtask graph (iterative DFS, file order)."""
     issues: list[StructureIssue] = []

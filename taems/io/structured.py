@@ -27,6 +27,7 @@ from pydantic import ValidationError
 from taems._exceptions import Location, ParseError, StructureError
 from taems.io import ttaems
 from taems.model import Structure
+from taems.validation import validate
 
 __all__ = ["dumps_json", "dumps_toml", "load_any", "loads_json", "loads_toml"]
 
@@ -116,8 +117,6 @@ def load_any(path: str | Path) -> Structure:
 
 
 def _build(data: object, text: str, file: str, kind: str) -> Structure:
-    from taems.validation import validate
-
     try:
         structure = Structure.model_validate(data)
     except ValidationError as error:

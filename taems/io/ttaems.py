@@ -50,6 +50,7 @@ from taems.model import (
     Structure,
     Task,
 )
+from taems.validation import validate
 
 __all__ = ["Parsed", "SourceMap", "dumps", "load", "loads", "parse"]
 
@@ -129,8 +130,6 @@ def loads(text: str, *, file: str = "<string>") -> Structure:
         ParseError: the text is malformed.
         StructureError: the structure is inconsistent.
     """
-    from taems.validation import validate
-
     parsed = parse(text, file=file)
     issues = validate(parsed.structure, parsed.source)
     if issues:

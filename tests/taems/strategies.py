@@ -10,7 +10,7 @@ D = taems.Distribution
 
 _values = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
 _weights = st.integers(min_value=1, max_value=20)
-_labels = st.from_regex(r"[A-Za-z][A-Za-z0-9_\-]{0,8}", fullmatch=True)
+_labels = st.from_regex(r"[A-Za-z][A-Za-z0-9_\- ();]{0,8}", fullmatch=True)
 
 
 @st.composite
