@@ -305,6 +305,7 @@ class _Run:
                     active.append(nle.label)
                 gate *= p if kind is NleKind.ENABLES else 1.0 - p
             elif kind is NleKind.FACILITATES or kind is NleKind.HINDERS:
+                # [agentrt] Decker's form: r = Q(source at start) / Qmax(source).
                 r = self._ratio(nle, method, start, nominal_finish)
                 if r <= 0.0:
                     continue
@@ -319,6 +320,7 @@ class _Run:
                     d_factor *= 1.0 + dp * r
                     c_factor *= 1.0 + cp * r
             elif kind is NleKind.LIMITS and self.levels is not None:
+                # [agentrt] out of bounds at the start or at any point while it runs.
                 if self.levels.out_of_bounds(nle.source, method.label):
                     active.append(nle.label)
                     qp, dp, cp = _powers(nle)
@@ -348,7 +350,7 @@ class _Run:
         for outcome in outcomes:
             q = outcome.quality.scale(q_factor)
             p_time = 1.0
-            if bounded:
+            if bounded:  # [agentrt] finishing after the effective deadline earns 0
                 p_time = (start + outcome.duration.scale(d_factor)).probability_at_most(
                     deadline + _EPSILON
                 )
@@ -384,7 +386,11 @@ class _Run:
     # -- NLE sources -------------------------------------------------------------------
 
     def _covered(self, source: str, start: Distribution, finish: float) -> bool:
-        """Whether a commitment on a nonlocal source delivers for a target run."""
+        """Whether a commitment on a nonlocal source delivers for a target run.
+
+        [agentrt] Either the result is due by the target's start, or the commitment
+        covers the whole run (the paper's joint action: deadline >= target finish).
+        """
         begin = start.expected
         for commitment in self.promises.get(source, ()):
             if commitment.type not in _DELIVERING:
