@@ -83,3 +83,24 @@ def test_corpus_case(case: Case) -> None:
     assert result.expected_quality == pytest.approx(case.quality), case.why
     assert result.expected_cost == pytest.approx(case.cost), case.why
     assert result.expected_finish == pytest.approx(case.finish), case.why
+
+
+def runs_as_written(case: Case, schedule: tuple[tuple[str, float], ...]) -> bool:
+    """Whether every method starts exactly when scheduled and no enables leaves it at 0."""
+    try:
+        result = taems.evaluate(case.structure, schedule, commitments=case.commitments)
+    except taems.EvaluationError:
+        return False
+    planned = dict(schedule)
+    return all(
+        r.start == taems.Distribution.point(planned[label]) and r.enabled > 0.0
+        for label, r in result.methods.items()
+    )
+
+
+@pytest.mark.parametrize("case", [c for c in cases() if c.valid or c.invalid], ids=lambda c: c.name)
+def test_corpus_valid_schedules_run_as_written_and_invalid_ones_do_not(case: Case) -> None:
+    for schedule in case.valid:
+        assert runs_as_written(case, schedule), schedule
+    for schedule in case.invalid:
+        assert not runs_as_written(case, schedule), schedule
