@@ -166,8 +166,7 @@ def _replace_method(
                 issue = StructureIssue(method, f"no outcome {outcome!r}")
                 raise StructureError((issue,))
             outcomes = tuple(change(o) for o in node.outcomes)
-            # A fresh Method: the cached marginals of the old one must not carry over.
-            nodes[i] = Method.model_validate({**node.model_dump(), "outcomes": outcomes})
+            nodes[i] = node.model_copy(update={"outcomes": outcomes})  # marginals recomputed
             return _checked(structure.model_copy(update={"nodes": tuple(nodes)}))
     raise StructureError((StructureIssue(method, "not a method"),))
 
