@@ -4,8 +4,8 @@
 one agent or several: a method's owner is its ``agent``), plus optional
 commitments and already-executed methods with observed outcomes, and computes
 ``../shared/TAEMS.md`` sections 2 to 4. It is a pure function and is written for
-the scheduler, which calls it many times per run (10,000 methods in well under a
-second).
+the scheduler, which calls it many times per run (target: a 10,000-method
+schedule in under a second, see ``benchmarks/taems.py``).
 
 The choices the sources leave open, made here **[agentrt]**:
 
@@ -18,10 +18,12 @@ The choices the sources leave open, made here **[agentrt]**:
   qualities combine children's distributions by joint sum/max/min as if
   independent, and cross-agent times are compared as independent variables.
 * **NLE activation** is judged at the target's start: the probability that the
-  source has quality > 0 by then (after ``delay``). A method earlier in the same
-  agent's sequence with no delay has always finished by then. A task's quality
-  "by then" is its QAF over its methods, each counted with the probability that it
-  has finished. enables/disables then mix the target's quality with 0; the
+  source has quality > 0 by then (after ``delay``). Methods are evaluated in order
+  of scheduled start, so a source scheduled to start after the target is treated
+  as not yet done, even if the target ends up starting later than scheduled. A
+  method earlier in the same agent's sequence with no delay has always finished by
+  then. A task's quality "by then" is its QAF over its methods, each counted with
+  the probability that it has finished. enables/disables then mix the target's quality with 0; the
   facilitates/hinders ratio is ``r = E[Q_source by then] / Qmax(source)`` and the
   powers are used by their expected values (``../shared/TAEMS.md`` section 3).
 * **Nonlocal sources** have no timeline here: a commitment on the source
@@ -36,7 +38,10 @@ The choices the sources leave open, made here **[agentrt]**:
 * **Resources** are judged on the expected timeline: limits apply when the level
   is out of bounds at the method's expected start or at any point up to its
   expected finish. To know who overlaps whom, the schedule is evaluated once
-  without limits to get expected times, then again with them.
+  without limits to get expected times, then again with them. A
+  ``per_time_unit`` amount flows evenly while the method runs; a
+  ``duration_independent`` amount is taken (or given) whole at its start. A
+  non-consumable resource gets the amount back when the method ends.
 * **QAF timing** (``q_last``, ``q_seq_*``) uses expected start and finish times;
   a task's start is its earliest child start and its finish its latest child
   finish. A task child counts as finished when any method below it ran.
@@ -49,6 +54,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import final
 
 from taems._exceptions import EvaluationError
@@ -110,6 +116,10 @@ class MethodResult:
         on_time: Probability that it finishes by its effective deadline.
         active: Labels of the NLEs with a non-zero effect on it.
         observed: Whether it had already run (its values are then certain).
+        outcome_quality: ``(outcome label, density, quality)`` per outcome, after
+            effects; what an NLE with ``from_outcome`` looks at. For an observed
+            method every outcome carries the observed quality (which outcome
+            happened is not recorded).
     """
 
     label: str
@@ -141,6 +151,8 @@ class MethodResult:
 @dataclass(frozen=True, slots=True)
 class Evaluation:
     """The result of :func:`evaluate`.
+
+    Both mappings are read-only views: an evaluation is a value.
 
     Attributes:
         methods: Each scheduled or executed method's result, in execution order.
@@ -206,9 +218,13 @@ def evaluate(
 
     Raises:
         EvaluationError: a label is not a method of the structure, is a nonlocal
-            placeholder, or appears twice.
+            placeholder, or appears twice; or the subtask graph has an unknown
+            child or a cycle (possible only for a structure never validated).
     """
     index = structure.index
+    problem = index.graph_problem()
+    if problem is not None:
+        raise EvaluationError(f"cannot evaluate: {problem}")
     done = dict(executed) if executed is not None else {}
     entries: list[tuple[float, int, str]] = []
     seen: set[str] = set()
@@ -258,26 +274,22 @@ class _Run:
         self.done = done
         self.levels = levels
         self.results: dict[str, MethodResult] = {}
-        self.position: dict[str, int] = {}
 
     def run(self, entries: list[tuple[float, int, str]]) -> dict[str, MethodResult]:
-        last: dict[str, tuple[int, Distribution]] = {}
-        for step, (planned, _, label) in enumerate(entries):
+        """Evaluate every entry in (start, input order) order; each agent is a chain."""
+        last: dict[str, Distribution] = {}
+        for planned, _, label in entries:
             method = self.index.methods[label]
             observed = self.done.get(label)
             if observed is not None:
                 result = _observed_result(method, observed)
             else:
-                previous = last.get(method.agent)
-                result = self._method(method, planned, previous[1] if previous else None, step)
+                result = self._method(method, planned, last.get(method.agent))
             self.results[label] = result
-            self.position[label] = step
-            last[method.agent] = (step, result.finish)
+            last[method.agent] = result.finish
         return self.results
 
-    def _method(
-        self, method: Method, planned: float, after: Distribution | None, step: int
-    ) -> MethodResult:
+    def _method(self, method: Method, planned: float, after: Distribution | None) -> MethodResult:
         est, deadline = self.index.window(method.label)
         floor = max(planned, est)
         start = after.at_least(floor) if after is not None else Distribution.point(floor)
@@ -293,6 +305,7 @@ class _Run:
                     active.append(nle.label)
                 gate *= p if kind is NleKind.ENABLES else 1.0 - p
             elif kind is NleKind.FACILITATES or kind is NleKind.HINDERS:
+                # [agentrt] Decker's form: r = Q(source at start) / Qmax(source).
                 r = self._ratio(nle, method, start, nominal_finish)
                 if r <= 0.0:
                     continue
@@ -307,6 +320,7 @@ class _Run:
                     d_factor *= 1.0 + dp * r
                     c_factor *= 1.0 + cp * r
             elif kind is NleKind.LIMITS and self.levels is not None:
+                # [agentrt] out of bounds at the start or at any point while it runs.
                 if self.levels.out_of_bounds(nle.source, method.label):
                     active.append(nle.label)
                     qp, dp, cp = _powers(nle)
@@ -336,7 +350,7 @@ class _Run:
         for outcome in outcomes:
             q = outcome.quality.scale(q_factor)
             p_time = 1.0
-            if bounded:
+            if bounded:  # [agentrt] finishing after the effective deadline earns 0
                 p_time = (start + outcome.duration.scale(d_factor)).probability_at_most(
                     deadline + _EPSILON
                 )
@@ -372,7 +386,11 @@ class _Run:
     # -- NLE sources -------------------------------------------------------------------
 
     def _covered(self, source: str, start: Distribution, finish: float) -> bool:
-        """Whether a commitment on a nonlocal source delivers for a target run."""
+        """Whether a commitment on a nonlocal source delivers for a target run.
+
+        [agentrt] Either the result is due by the target's start, or the commitment
+        covers the whole run (the paper's joint action: deadline >= target finish).
+        """
         begin = start.expected
         for commitment in self.promises.get(source, ()):
             if commitment.type not in _DELIVERING:
@@ -700,8 +718,8 @@ def _summarise(
     for last in finish_by_agent.values():
         finish = finish.maximum(last)
     return Evaluation(
-        methods=results,
-        node_quality=qualities,
+        methods=MappingProxyType(results),
+        node_quality=MappingProxyType(qualities),
         quality=quality,
         cost=cost,
         duration=finish + (-start),

@@ -27,6 +27,7 @@ from pydantic import ValidationError
 from taems._exceptions import Location, ParseError, StructureError
 from taems.io import ttaems
 from taems.model import Structure
+from taems.validation import validate
 
 __all__ = ["dumps_json", "dumps_toml", "load_any", "loads_json", "loads_toml"]
 
@@ -116,8 +117,6 @@ def load_any(path: str | Path) -> Structure:
 
 
 def _build(data: object, text: str, file: str, kind: str) -> Structure:
-    from taems.validation import validate
-
     try:
         structure = Structure.model_validate(data)
     except ValidationError as error:
@@ -144,7 +143,11 @@ def _found(error: Mapping[str, object]) -> str:
 
 
 def _locate(data: object, loc: Sequence[int | str], text: str, file: str) -> Location:
-    """The line of the entry at fault: the first label along ``loc``, searched in the text."""
+    """The line of the field at fault: found after the label of the entry it belongs to.
+
+    Validation errors carry a path, not a position, so the entry is found by its
+    label in the text and the field by its key after that.
+    """
     label: str | None = None
     node = data
     for step in loc:
@@ -156,18 +159,40 @@ def _locate(data: object, loc: Sequence[int | str], text: str, file: str) -> Loc
             continue
         if isinstance(node, dict) and isinstance(node.get("label"), str):
             label = node["label"]
-    found = _find(text, label, file) if label is not None else None
-    return found if found is not None else Location(file, 1, 1)
+    begin = 0
+    if label is not None:
+        found = _find(text, label, file)
+        if found is not None:
+            begin = _offset(text, found)
+    key = next((step for step in reversed(loc) if isinstance(step, str)), None)
+    if key is not None:
+        match = re.compile(rf'(^|\n)\s*"?{re.escape(key)}"?\s*[=:]').search(text, begin)
+        if match is not None:
+            begin = match.start() + len(match.group(1))
+            begin += len(text[begin:]) - len(text[begin:].lstrip())
+    line = text.count("\n", 0, begin) + 1
+    column = begin - (text.rfind("\n", 0, begin) + 1) + 1
+    return Location(file, line, column)
 
 
 def _find(text: str, label: str, file: str) -> Location | None:
-    for quoted in (json.dumps(label), f"'{label}'"):
-        index = text.find(quoted)
-        if index >= 0:
-            line = text.count("\n", 0, index) + 1
-            column = index - (text.rfind("\n", 0, index) + 1) + 1
-            return Location(file, line, column)
-    return None
+    """Where ``label = "X"`` (TOML) or ``"label": "X"`` (JSON) is written."""
+    quoted = "|".join(re.escape(q) for q in (json.dumps(label), f"'{label}'"))
+    match = re.search(rf'"?label"?\s*[=:]\s*(?:{quoted})', text)
+    if match is None:
+        return None
+    index = match.start()
+    line = text.count("\n", 0, index) + 1
+    column = index - (text.rfind("\n", 0, index) + 1) + 1
+    return Location(file, line, column)
+
+
+def _offset(text: str, location: Location) -> int:
+    """The text offset of a 1-based line and column."""
+    start = 0
+    for _ in range(location.line - 1):
+        start = text.index("\n", start) + 1
+    return start + location.column - 1
 
 
 def _table(out: list[str], name: str, table: Mapping[str, _Json]) -> None:

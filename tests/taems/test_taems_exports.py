@@ -77,3 +77,20 @@ def test_taems_update_exports() -> None:
         "learn_outcome",
         "update_outcome",
     ]
+
+
+def test_distribution_doctests_pass() -> None:
+    import doctest
+
+    import taems.distribution
+
+    failures, tried = doctest.testmod(taems.distribution)
+    assert tried > 0 and failures == 0
+
+
+def test_taems_dot_and_graphviz_exports() -> None:
+    import taems.dot
+    import taems.io.graphviz
+
+    assert taems.dot.__all__ == ["to_dot"]
+    assert sorted(taems.io.graphviz.__all__) == ["Rendered", "render"]

@@ -7,7 +7,8 @@ import pytest
 
 import taems
 from agentrt.cli import main
-from taems.dot import render, to_dot
+from taems.dot import to_dot
+from taems.io.graphviz import render
 from tests.taems.corpus import SCENARIOS
 
 POLICE = SCENARIOS / "police.ttaems"
@@ -123,3 +124,11 @@ def test_cli_dot_writes_a_file(
     )
     assert "ran 1-6" in out.read_text()
     assert capsys.readouterr().out.strip() == f"wrote DOT text to {out}"
+
+
+def test_the_benchmark_runs_on_a_small_structure(capsys: pytest.CaptureFixture[str]) -> None:
+    from benchmarks.taems import main as benchmark
+
+    benchmark(200, 1, 1)
+    out = capsys.readouterr().out
+    assert "methods: 200" in out and "evaluate, structure reused" in out
