@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agentrt.acl import AID, ACLMessage, MessageTemplate, Performative
@@ -95,6 +95,7 @@ templates = st.recursive(
 )
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(templates, templates, messages)
 def test_algebra_is_boolean_logic(a: MessageTemplate, b: MessageTemplate, m: ACLMessage) -> None:
     assert (a & b).match(m) == (a.match(m) and b.match(m))
@@ -103,3 +104,27 @@ def test_algebra_is_boolean_logic(a: MessageTemplate, b: MessageTemplate, m: ACL
     assert (~(a & b)).match(m) == (~a | ~b).match(m)
     assert (~(a | b)).match(m) == (~a & ~b).match(m)
     assert (~~a).match(m) == a.match(m)
+
+
+_FIELDS = [
+    "performative",
+    "sender",
+    "language",
+    "encoding",
+    "ontology",
+    "protocol",
+    "conversation_id",
+    "reply_with",
+    "in_reply_to",
+    "content",
+]
+
+
+@settings(deadline=None)  # a loaded CI machine must not fail on time
+@given(messages, messages, st.sampled_from(_FIELDS))
+def test_a_keyword_template_matches_exactly_when_the_field_is_equal(
+    m: ACLMessage, other: ACLMessage, field: str
+) -> None:
+    template = MessageTemplate(**{field: getattr(m, field)})
+    assert template.match(m)
+    assert template.match(other) == (getattr(other, field) == getattr(m, field))
