@@ -156,10 +156,11 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
     Give ``decide=`` or override :meth:`decide`. ::
 
         async def cheapest(round: Round) -> Decision:
-            return Accept([min(round.proposals, key=lambda p: float(p.content))])
+            return Accept([min(round.proposals, key=lambda p: float(str(p.content)))])
 
-        cfp = ACLMessage(Performative.CFP, receivers=[AID("a"), AID("b")], content="haul")
-        result = await ContractNetInitiator(cfp, timeout=1.0, decide=cheapest).start(agent).result()
+        cfp = ACLMessage(Performative.CFP, receivers=(AID("a"), AID("b")), content="haul")
+        initiator = ContractNetInitiator(cfp, timeout=1.0, decide=cheapest)
+        result = await initiator.start(agent).result()
     """
 
     def __init__(
@@ -171,6 +172,7 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
         decide: Decider | None = None,
         iterated: bool = False,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the call (it goes out when the behaviour runs).
@@ -185,6 +187,8 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
             decide: the decision callback (or override :meth:`decide`).
             iterated: run FIPA-Iterated-Contract-Net (allows :class:`Iterate`).
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
@@ -206,6 +210,7 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
             protocol=ITERATED_CONTRACT_NET if iterated else CONTRACT_NET,
             conversation_id=cfp.conversation_id,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
         self.cfp = cfp
@@ -229,9 +234,8 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
         assert self._decide is not None
         return await self._decide(round)
 
-    async def on_timeout(self, responders: tuple[AID, ...]) -> None:
-        """Records proposal-step timeouts for the round; override to add your own (call super)."""
-        if self._collecting:
+    def _missed(self, step: str, responders: tuple[AID, ...]) -> None:
+        if step == "propose":
             self._round_timed_out.extend(responders)
 
     async def _open(self) -> None:

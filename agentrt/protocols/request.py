@@ -39,9 +39,8 @@ class RequestInitiator(_AchieveInitiator):
 
     ::
 
-        ask = RequestInitiator(ACLMessage(Performative.REQUEST, receivers=[AID("arm")],
-                                          content="open-gripper"), timeout=2.0)
-        result = await ask.start(agent).result()
+        request = ACLMessage(Performative.REQUEST, receivers=(AID("arm"),), content="open")
+        result = await RequestInitiator(request, timeout=2.0).start(agent).result()
     """
 
     _acts = _ACTS
@@ -54,6 +53,7 @@ class RequestInitiator(_AchieveInitiator):
         timeout: float | None = None,
         result_timeout: float | None = None,
         time_base: TimeBase | None = None,
+        linger: float = 0.0,
         name: str | None = None,
     ) -> None:
         """Prepare the conversation (it starts when the behaviour runs).
@@ -66,6 +66,8 @@ class RequestInitiator(_AchieveInitiator):
             result_timeout: seconds for the result after an AGREE (default:
                 as long as the first step had).
             time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
             name: for logs.
 
         Raises:
@@ -76,6 +78,7 @@ class RequestInitiator(_AchieveInitiator):
             timeout=timeout,
             result_timeout=result_timeout,
             time_base=time_base,
+            linger=linger,
             name=name,
         )
 
@@ -100,6 +103,7 @@ class RequestResponder(_AchieveResponder):
         *,
         on_request: RequestHandler | None = None,
         on_result: ResultHandler | None = None,
+        concurrent: bool = False,
         name: str | None = None,
     ) -> None:
         """Configure the responder.
@@ -108,6 +112,11 @@ class RequestResponder(_AchieveResponder):
             on_request: the first answer (see :meth:`handle_request`).
             on_result: the result (see :meth:`prepare_result`); required
                 unless a subclass overrides ``prepare_result``.
+            concurrent: prepare each result in its own behaviour, so a slow
+                result (a Request-When condition) holds up no other request;
+                first answers still go out one at a time, in arrival order.
             name: for logs.
         """
-        super().__init__(on_request=on_request, on_result=on_result, name=name)
+        super().__init__(
+            on_request=on_request, on_result=on_result, concurrent=concurrent, name=name
+        )
