@@ -9,6 +9,7 @@ import taems
 from scheduler import (
     CoordinationRequest,
     Criteria,
+    Schedule,
     ScheduleStatus,
     Verdict,
     coordination_requests,
@@ -108,3 +109,17 @@ def test_a_request_without_gain_is_rejected_even_at_no_loss(police: taems.Struct
     decision = evaluate_request(police, PAPER, nothing)
     assert decision.loss == 0.0
     assert decision.verdict is Verdict.REJECT
+
+
+def test_the_gain_function_is_pluggable(police: taems.Structure) -> None:
+    def time_saved(with_: Schedule | None, without: Schedule | None, criteria: Criteria) -> float:
+        assert with_ is not None and without is not None
+        return criteria.duration * (without.finish_time - with_.finish_time)
+
+    (by_time,) = coordination_requests(police, PAPER, agent="Police-A", gain=time_saved)
+    assert by_time.gain == pytest.approx(0.4 * (11 - 6))
+
+    def nothing(with_: Schedule | None, without: Schedule | None, criteria: Criteria) -> float:
+        return 0.0
+
+    assert coordination_requests(police, PAPER, agent="Police-A", gain=nothing) == []
