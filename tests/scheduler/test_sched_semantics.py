@@ -5,10 +5,10 @@ from __future__ import annotations
 import itertools
 
 import pytest
-from structures import group, load, method, nle, task
 
 import taems
 from scheduler import Criteria, ScheduleStatus, exhaustive_schedule, schedule
+from tests.scheduler.structures import group, load, method, nle, task
 
 QUALITY = Criteria(quality=1.0)
 THRIFTY = Criteria(quality=0.2, cost=0.8)
