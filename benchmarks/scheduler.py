@@ -113,6 +113,34 @@ def random_structure(methods: int, seed: int) -> taems.Structure:
     return taems.loads("\n".join(lines), file=f"<random {methods} seed {seed}>")
 
 
+def dense_structure(methods: int) -> taems.Structure:
+    """A structure whose best schedule runs every method: ``q_sum_all`` tasks of four.
+
+    Every method has two-point quality and duration distributions, and a chain of
+    facilitates links neighbouring tasks, so the evaluation does real work.
+    """
+    lines: list[str] = []
+    tasks = [f"T{t}" for t in range(max(1, methods // 4))]
+    roots = " ".join(tasks)
+    lines.append(f"(spec_task_group (label Root) (agent A) (subtasks {roots}) (qaf q_sum))")
+    for t, task in enumerate(tasks):
+        kids = [f"M{t}_{i}" for i in range(4)]
+        children = " ".join(kids)
+        lines.append(f"(spec_task (label {task}) (agent A) (subtasks {children}) (qaf q_sum_all))")
+        for kid in kids:
+            lines.append(
+                f"(spec_method (label {kid}) (agent A) (outcomes (default (density 1)"
+                " (quality_distribution 2 0.5 4 0.5) (duration_distribution 1 0.5 3 0.5)"
+                " (cost_distribution 1 1))))"
+            )
+        if t + 1 < len(tasks):
+            lines.append(
+                f"(spec_facilitates (label F{t}) (from M{t}_0) (to M{t + 1}_1)"
+                " (quality_power 0.5 1) (duration_power 0.5 1))"
+            )
+    return taems.loads("\n".join(lines), file=f"<dense {methods}>")
+
+
 def ratio_to_optimum(structure: taems.Structure, criteria: Criteria) -> float | None:
     """The heuristic's best rating over the optimum's, or ``None`` if too large."""
     try:
@@ -158,8 +186,16 @@ def main(config: Config) -> None:
             f" {1000 * max(times):8.1f} {avg} {low} {len(ratios):>10}"
         )
         if size == 1000:
-            worst = max(times)
-            print(f"1,000 methods: {worst:.3f} s worst, {worst / 2.0:.2f} of the 2 s target")
+            dense = dense_structure(1000)
+            start = time.perf_counter()
+            best = schedule(dense, Criteria(quality=1.0)).best
+            dense_time = time.perf_counter() - start
+            assert best is not None and len(best.elements) == 1000
+            worst = max(*times, dense_time)
+            print(
+                f"1,000 methods: random worst {max(times):.3f} s; every method scheduled"
+                f" {dense_time:.3f} s; {worst / 2.0:.2f} of the 2 s target"
+            )
     if worst_small:
         print(
             f"up to 10 methods: ratio to optimal avg {statistics.fmean(worst_small):.4f}"
