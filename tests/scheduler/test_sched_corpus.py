@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import sys
 from pathlib import Path
@@ -12,7 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import taems
-from scheduler import Criteria, schedule
+from scheduler import Criteria, Element, schedule
+from tests.scheduler.validator import problems
 from tests.taems.corpus import Case, cases
 
 QUALITY = Criteria(quality=1.0)
@@ -29,6 +31,7 @@ def test_the_best_schedule_earns_at_least_the_corpus_schedule(case: Case) -> Non
     best = schedule(structure, QUALITY, agent=agent, commitments=case.commitments).best
     assert best is not None
     assert best.quality >= known - 1e-9
+    assert problems(structure, best, agent=agent) == []
     # The figures a schedule reports are taems.evaluate's for its elements.
     again = taems.evaluate(
         structure,
@@ -93,3 +96,25 @@ def test_every_ranked_schedule_is_a_timeline_and_the_ranking_is_sorted(
         for element in item.elements:
             est, _ = index.window(element.method)
             assert element.start >= max(1.0, est) - 1e-9
+        assert problems(structure, item, agent=None, now=1.0) == []
+
+
+def test_the_validator_catches_broken_schedules() -> None:
+    police = taems.load(Path(__file__).parents[2] / "scenarios" / "police.ttaems")
+    best = schedule(police, QUALITY, agent="Police-A").best
+    assert best is not None and problems(police, best, agent="Police-A") == []
+    broken = {
+        "while another method runs": (
+            ("Move-To-Blockage", 0.0, 1.0),
+            ("Remove-Blockage-Self", 0.5, 10.5),
+        ),
+        "out of their listed order": (
+            ("Remove-Blockage-Self", 0.0, 10.0),
+            ("Move-To-Blockage", 10.0, 11.0),
+        ),
+        "not this agent's to run": (("Help-Remove-Blockage-Team", 0.0, 5.0),),
+        "finishes before it starts": (("Move-To-Blockage", 2.0, 1.0),),
+    }
+    for message, elements in broken.items():
+        bad = dataclasses.replace(best, elements=tuple(Element(*e) for e in elements))
+        assert any(message in p for p in problems(police, bad, agent="Police-A")), message
