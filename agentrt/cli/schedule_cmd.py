@@ -6,7 +6,8 @@
 Criteria come from ``--criteria``, else from the file's ``spec_evaluation_criteria``
 for the agent (or the file's only one), else quality alone. ``--commit TASK@DEADLINE``
 adds a commitment another agent made on a nonlocal method (the paper's help), so
-the effect of a granted request can be seen from the command line.
+the effect of a granted request can be seen from the command line; ``--budget
+SECONDS`` runs the anytime search on the process's monotonic clock.
 """
 
 from __future__ import annotations
