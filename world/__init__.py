@@ -2,9 +2,10 @@
 
 Pure parts (no I/O): :mod:`world.scenario` (TOML models), :mod:`world.physics` (the
 one owner of the space), :mod:`world.perspective` (who senses whom, who reaches
-whom), :mod:`world.recorder` (record and replay), :mod:`world.render` (Pillow
-frames and GIFs). The zenoh side lives in adapter modules that the pure parts never
-import.
+whom), :mod:`world.radio` (the comm-range, loss and latency model),
+:mod:`world.recorder` (record and replay). Adapters at the edge are imported
+explicitly and never by the pure parts: :mod:`world.render` (Pillow frames and
+GIFs) and the zenoh side.
 """
 
 from world._exceptions import ActionError, RecordingError, ScenarioError, WorldError
@@ -25,6 +26,8 @@ from world.perspective import (
     perceive_all,
 )
 from world.physics import Physics, goal_reached
+from world.radio import MessageRecord, Outcome, Radio
+from world.recorder import Recorder, Recording, load_recording, replay
 from world.scenario import Scenario, load_scenario, parse_scenario
 from world.snapshot import Snapshot
 
@@ -33,11 +36,16 @@ __all__ = [
     "Action",
     "ActionError",
     "CommGraph",
+    "MessageRecord",
     "MoveTo",
+    "Outcome",
     "Pairs",
     "Percept",
     "Perception",
     "Physics",
+    "Radio",
+    "Recorder",
+    "Recording",
     "RecordingError",
     "Scenario",
     "ScenarioError",
@@ -54,9 +62,11 @@ __all__ = [
     "encode_percept",
     "goal_reached",
     "in_comm_range",
+    "load_recording",
     "load_scenario",
     "pairs_within",
     "pairs_within_naive",
     "parse_scenario",
     "perceive_all",
+    "replay",
 ]
