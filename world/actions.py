@@ -18,13 +18,17 @@ from world._exceptions import ActionError
 __all__ = [
     "Act",
     "Action",
+    "Command",
     "MoveTo",
+    "Ready",
     "SetVelocity",
     "Stop",
     "action_from_dict",
     "action_to_dict",
     "decode_action",
+    "decode_command",
     "encode_action",
+    "encode_command",
 ]
 
 
@@ -57,6 +61,20 @@ class Act:
 
 Action = MoveTo | SetVelocity | Stop | Act
 """Every action a body accepts."""
+
+
+@dataclass(frozen=True, slots=True)
+class Ready:
+    """Step-synchronous mode: the agent is done thinking about the percept of ``step``.
+
+    Not an action: the world uses it only to end a cycle's think time early.
+    """
+
+    step: int
+
+
+Command = Action | Ready
+"""What travels on ``world/cmd/<agent>``: an action, or a :class:`Ready`."""
 
 
 def action_to_dict(action: Action) -> dict[str, object]:
@@ -98,6 +116,31 @@ def action_from_dict(data: object) -> Action:
 def encode_action(action: Action) -> bytes:
     """Encode ``action`` for the wire."""
     return json.dumps(action_to_dict(action)).encode()
+
+
+def encode_command(command: Command) -> bytes:
+    """Encode an action or a :class:`Ready` for ``world/cmd/<agent>``."""
+    if isinstance(command, Ready):
+        return json.dumps({"type": "ready", "step": command.step}).encode()
+    return encode_action(command)
+
+
+def decode_command(payload: bytes) -> Command:
+    """Decode a command from untrusted bytes.
+
+    Raises:
+        ActionError: the bytes are not JSON or not a valid command.
+    """
+    try:
+        data = json.loads(payload)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ActionError(f"command: not JSON ({exc})") from exc
+    if isinstance(data, dict) and data.get("type") == "ready":
+        step = data.get("step")
+        if not isinstance(step, int) or isinstance(step, bool):
+            raise ActionError(f"command.step: expected an integer, got {step!r}")
+        return Ready(step)
+    return action_from_dict(data)
 
 
 def decode_action(payload: bytes) -> Action:
