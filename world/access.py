@@ -6,14 +6,15 @@ usrpwd and applies ACL rules by user name:
 
 * the ``world`` (and any ``admin`` user, such as the boot supervisor) may do
   anything on the platform's keys;
-* an agent may put only on its own ``outbox/<self>``, ``world/cmd/<self>``,
-  ``ams/<self>`` and ``df/<self>``; subscribe only to its own ``inbox/<self>``,
-  its own ``world/percept/<self>``, ``world/clock`` and the directories
-  (``ams/*``, ``df/*``); declare its own liveliness token and AMS/DF queryables;
-  and receive (egress) puts only on those same keys.
+* an agent may put only on its own ``outbox/<self>`` (every message it sends,
+  body commands to the world included), ``ams/<self>`` and ``df/<self>``;
+  subscribe only to its own ``inbox/<self>`` (relayed messages and its percepts),
+  ``world/clock`` and the directories (``ams/*``, ``df/*``); declare its own
+  liveliness token and AMS/DF queryables; and receive (egress) puts only on
+  those same keys.
 
-So an agent that puts on another agent's inbox, or subscribes to it or to
-another agent's percepts, is refused by the router, whatever its code does.
+So an agent that puts on another agent's inbox, or subscribes to it, is refused
+by the router, whatever its code does.
 
 :func:`generate_access` writes one run's files: a usrpwd dictionary with a fresh
 random password per user, and the router's JSON5 config. Passwords never appear
@@ -132,8 +133,8 @@ def generate_access(
     policies: list[dict[str, object]] = [{"rules": ["full"], "subjects": ["trusted"]}]
     subjects: list[dict[str, object]] = [{"id": "trusted", "usernames": [WORLD_USER, *admins]}]
     for agent in agents:
-        own = [keys.outbox(agent), keys.world("cmd", agent), keys.ams(agent), keys.df(agent)]
-        hear = [keys.inbox(agent), keys.world("percept", agent), keys.world("clock")]
+        own = [keys.outbox(agent), keys.ams(agent), keys.df(agent)]
+        hear = [keys.inbox(agent), keys.world("clock")]
         directory = [keys.all("ams"), keys.all("df")]
         alive = [keys.alive(agent)]
         agent_rules: list[dict[str, object]] = [

@@ -45,6 +45,9 @@ class Body:
         self._waiters: list[asyncio.Future[None]] = []
         self.percepts = 0
         """Percepts received so far."""
+        self.events: list[str] = []
+        """Every percept event received so far (action results, sensor contacts),
+        oldest first; kept so that no watcher misses one between two percepts."""
 
     @property
     def latest(self) -> Percept | None:
@@ -72,7 +75,9 @@ class Body:
         """Wait for a percept newer than the one this method last returned."""
         if self._sync and self._taken >= 0:
             self._command(Ready(self._taken))
-        return await self.wait_for(lambda p: p.step > self._taken)
+        percept = await self.wait_for(lambda p: p.step > self._taken)
+        self._taken = percept.step
+        return percept
 
     async def wait_for(self, predicate: Callable[[Percept], bool]) -> Percept:
         """Wait until a percept satisfies ``predicate`` (the latest is checked first)."""
@@ -80,9 +85,12 @@ class Body:
             waiter: asyncio.Future[None] = asyncio.get_running_loop().create_future()
             self._waiters.append(waiter)
             await waiter
-        percept = self._latest
-        self._taken = max(self._taken, percept.step)
-        return percept
+        return self._latest
+
+    async def wait_event(self, predicate: Callable[[str], bool]) -> str:
+        """Wait until some percept event satisfies ``predicate`` (past ones count)."""
+        await self.wait_for(lambda _: any(predicate(e) for e in self.events))
+        return next(e for e in self.events if predicate(e))
 
     def on_percept(self, payload: bytes) -> None:
         """Take a percept payload from the world (on the loop); malformed ones are logged
@@ -99,6 +107,7 @@ class Body:
             return
         self._latest = percept
         self.percepts += 1
+        self.events.extend(percept.events)
         waiters, self._waiters = self._waiters, []
         for waiter in waiters:
             if not waiter.done():

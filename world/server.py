@@ -3,14 +3,17 @@
 :class:`WorldRunner` owns a :class:`~world.physics.Physics`, a
 :class:`~world.radio.Radio` and (optionally) a recorder, and talks to agents only
 through a :class:`WorldPort` (the zenoh side in :mod:`world.zenoh_world`, a fake in
-tests). Inbound commands and outgoing ACL messages are handed to
-:meth:`WorldRunner.command` and :meth:`WorldRunner.outgoing` on the loop; they are
-queued in arrival order and applied at the next step boundary, never mid-step.
+tests). Every ACL message an embodied agent sends arrives through
+:meth:`WorldRunner.outgoing` (its outbox): a REQUEST to ``world`` with
+:data:`BODY_ONTOLOGY` carries a body command, anything else is traffic for the
+radio. Both are queued in arrival order and applied at the next step boundary,
+never mid-step. Percepts go back as ACL INFORMs from ``world`` with
+:data:`PERCEPT_ONTOLOGY`, which the world never relays from an agent.
 
 Each step:
 
-1. apply queued commands (recorded as inputs) and route queued messages through
-   the radio against the current snapshot (recorded as message records);
+1. apply queued body commands (recorded as inputs) and route queued messages
+   through the radio against the current snapshot (recorded as message records);
 2. deliver the messages that are due;
 3. publish percepts to the agents whose sensor period is due;
 4. in step-synchronous mode, wait until every agent sent :class:`Ready` for this
@@ -40,13 +43,17 @@ from world._exceptions import ActionError
 from world.actions import Ready, decode_command
 from world.perspective import encode_percept, perceive_all
 from world.physics import Physics, goal_reached
-from world.radio import MessageRecord, Outcome, Radio
+from world.radio import MessageRecord, Radio
 from world.recorder import Recorder
 from world.scenario import Scenario
 from world.snapshot import Snapshot
 
 __all__ = [
+    "BODY_ONTOLOGY",
     "MessageDecoder",
+    "MessageView",
+    "PERCEPT_ONTOLOGY",
+    "WORLD_AGENT",
     "RunOptions",
     "RunSummary",
     "WorldPort",
@@ -62,7 +69,8 @@ class WorldPort(Protocol):
     """Where the world's outputs go. Called on the loop; must not block."""
 
     def percept(self, agent: str, payload: bytes) -> None:
-        """Publish a percept to ``agent`` only."""
+        """Send a percept (see :func:`~world.perspective.encode_percept`) to ``agent``
+        only, as an ACL INFORM from ``world`` with :data:`PERCEPT_ONTOLOGY`."""
         ...
 
     def deliver(self, receiver: str, payload: bytes) -> None:
@@ -74,9 +82,38 @@ class WorldPort(Protocol):
         ...
 
 
-MessageDecoder = Callable[[bytes], tuple[str, tuple[str, ...], str]]
-"""Reads (sender name, receiver names, performative) from an ACL payload; raises
-ValueError for bytes that are not a message."""
+WORLD_AGENT = "world"
+"""The world's agent name: in the AMS, and the receiver of body commands."""
+
+BODY_ONTOLOGY = "agentrt-world-body"
+"""Ontology of an agent's ACL REQUEST to ``world`` carrying one body command."""
+
+PERCEPT_ONTOLOGY = "agentrt-world-percept"
+"""Ontology of the world's ACL INFORM carrying one percept; only the world sends it."""
+
+
+@dataclass(frozen=True, slots=True)
+class MessageView:
+    """What the world reads from an ACL message on an outbox.
+
+    Attributes:
+        sender: The sending agent's name.
+        receivers: The addressed agents' names, without duplicates, in order.
+        performative: The performative's wire name.
+        ontology: The message's ontology, if any.
+        content: The content as bytes (UTF-8 for text).
+    """
+
+    sender: str
+    receivers: tuple[str, ...]
+    performative: str
+    ontology: str | None
+    content: bytes
+
+
+MessageDecoder = Callable[[bytes], MessageView]
+"""Reads a :class:`MessageView` from an ACL payload; raises ValueError for bytes
+that are not a message."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -190,7 +227,7 @@ class WorldRunner:
         self._clock = clock
         self._decode = decode_message
         self._commands: list[tuple[str, bytes]] = []
-        self._outgoing: list[tuple[str, bytes]] = []
+        self._outgoing: list[tuple[MessageView, tuple[str, ...], bytes]] = []
         self._names = frozenset(a.name for a in scenario.agents)
         dt = scenario.world.dt
         self._periods = {
@@ -216,8 +253,30 @@ class WorldRunner:
             self._note_ready(agent, payload)
 
     def outgoing(self, sender: str, payload: bytes) -> None:
-        """Queue an ACL message that ``sender`` published on its outbox."""
-        self._outgoing.append((sender, payload))
+        """Take an ACL message that ``sender`` published on its outbox.
+
+        A body command (a REQUEST to ``world`` with :data:`BODY_ONTOLOGY`) is queued
+        as a command; copies for other receivers are queued for the radio. Bad
+        bytes, a forged sender and forged percepts are logged and dropped.
+        """
+        try:
+            view = self._decode(payload)
+        except ValueError as exc:
+            _log.warning("world: undecodable message on outbox/%s dropped: %s", sender, exc)
+            return
+        if view.sender != sender:
+            _log.warning(
+                "world: message on outbox/%s claims sender %r; dropped", sender, view.sender
+            )
+            return
+        if view.ontology == PERCEPT_ONTOLOGY:
+            _log.warning("world: %s sent a message with the percept ontology; dropped", sender)
+            return
+        if WORLD_AGENT in view.receivers and view.ontology == BODY_ONTOLOGY:
+            self.command(sender, view.content)
+        others = tuple(r for r in view.receivers if r != WORLD_AGENT)
+        if others:
+            self._outgoing.append((view, others, payload))
 
     def stop(self) -> None:
         """End the run after the current step (idempotent); ends a sync-mode wait too."""
@@ -292,24 +351,18 @@ class WorldRunner:
 
     def _route_messages(self, snapshot: Snapshot, recorder: Recorder | None) -> None:
         queue, self._outgoing = self._outgoing, []
-        for sender, payload in queue:
-            try:
-                claimed, receivers, performative = self._decode(payload)
-            except ValueError as exc:
-                _log.warning("world: undecodable message on outbox/%s dropped: %s", sender, exc)
-                continue
-            if claimed != sender:
-                _log.warning(
-                    "world: message on outbox/%s claims sender %r; dropped", sender, claimed
-                )
-                continue
-            for record in self.radio.send(snapshot, sender, receivers, performative, payload):
+        for view, receivers, payload in queue:
+            for record in self.radio.send(
+                snapshot, view.sender, receivers, view.performative, payload
+            ):
                 self._counts[record.outcome.value] = self._counts.get(record.outcome.value, 0) + 1
                 self._messages.append(record)
                 if recorder is not None:
                     recorder.message(record)
-                if record.outcome is not Outcome.DELIVERED and record.outcome is not Outcome.WIRED:
-                    _log.info("world: %s -> %s %s", sender, record.receiver, record.outcome.value)
+                if not record.outcome.arrives:
+                    _log.info(
+                        "world: %s -> %s %s", view.sender, record.receiver, record.outcome.value
+                    )
 
     def _publish_percepts(self, snapshot: Snapshot) -> None:
         due = [

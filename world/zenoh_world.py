@@ -5,11 +5,17 @@ engineer's :class:`~agentrt.transport.zenoh_link.ZenohLink`, so keys come from
 :class:`~agentrt.transport.zenoh_keys.PlatformKeys` and nowhere else). Keys used,
 under ``agentrt/<platform>/``:
 
-* ``outbox/*`` (subscribed): ACL messages embodied agents send; relayed by the
-  radio model to ``inbox/<receiver>`` (put);
-* ``world/cmd/*`` (subscribed): body commands; ``world/percept/<agent>`` (put):
-  one agent's percepts; ``world/clock`` (put): ``step time`` after every step;
+* ``outbox/*`` (subscribed): every ACL message an embodied agent sends, body
+  commands to ``world`` included; the rest is relayed by the radio model to
+  ``inbox/<receiver>`` (put);
+* ``inbox/<agent>`` (put): relayed messages, and the agent's percepts as ACL
+  INFORMs from ``world``;
+* ``world/clock`` (put): ``step time`` after every step, for tools and observers;
 * ``alive/world``, ``ams/world``: the world registers itself as agent ``world``.
+
+Body commands and percepts travel as ACL messages so an agent needs nothing but
+its container's transport: no second session, and the router's rules stay as
+small as "put on your own outbox, hear your own inbox".
 
 Access control (who may put or subscribe where) is the router's, configured by
 :mod:`world.access`.
@@ -19,31 +25,37 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import final
 
 from agentrt.acl import codec
 from agentrt.acl._exceptions import ACLDecodeError
 from agentrt.acl.aid import AID
+from agentrt.acl.message import ACLMessage
+from agentrt.acl.performative import Performative
 from agentrt.clock import Clock
 from agentrt.state import AgentState
 from agentrt.transport.directory import AMSEntry
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_directory import encode_entry
-from agentrt.transport.zenoh_link import RawSample, SampleStream, ZenohLink
+from agentrt.transport.zenoh_link import RawSample, ZenohLink
 from world.access import WORLD_USER
-from world.body import Body
-from world.clock import WorldClock
 from world.scenario import Scenario
-from world.server import RunOptions, RunSummary, WorldRunner, decode_clock
+from world.server import (
+    PERCEPT_ONTOLOGY,
+    WORLD_AGENT,
+    MessageView,
+    RunOptions,
+    RunSummary,
+    WorldRunner,
+)
 
-__all__ = ["BodyConnection", "decode_acl", "open_body", "serve_world"]
+__all__ = ["decode_acl", "serve_world"]
 
 _log = logging.getLogger(__name__)
 
 
-def decode_acl(payload: bytes) -> tuple[str, tuple[str, ...], str]:
-    """Read (sender, receivers, performative) from an ACL payload (the core codec).
+def decode_acl(payload: bytes) -> MessageView:
+    """Read the routing facts of an ACL payload (the core codec).
 
     Raises:
         ValueError: the payload is not an ACL message, or has no sender.
@@ -54,22 +66,34 @@ def decode_acl(payload: bytes) -> tuple[str, tuple[str, ...], str]:
         raise ValueError(str(exc)) from exc
     if message.sender is None:
         raise ValueError("message has no sender")
-    receivers = tuple(dict.fromkeys(r.name for r in message.receivers))
-    return message.sender.name, receivers, message.performative.value
+    content = message.content
+    raw = content.encode() if isinstance(content, str) else (content or b"")
+    return MessageView(
+        sender=message.sender.name,
+        receivers=tuple(dict.fromkeys(r.name for r in message.receivers)),
+        performative=message.performative.value,
+        ontology=message.ontology,
+        content=raw,
+    )
 
 
 @final
 class _LinkPort:
     def __init__(self, link: ZenohLink) -> None:
         self._link = link
-        self._percept: dict[str, str] = {}  # agent -> key, built once per agent
         self._clock_key = link.keys.world("clock")
 
     def percept(self, agent: str, payload: bytes) -> None:
-        key = self._percept.get(agent)
-        if key is None:
-            key = self._percept[agent] = self._link.keys.world("percept", agent)
-        self._link.put(key, payload)
+        platform = self._link.keys.platform
+        message = ACLMessage(
+            Performative.INFORM,
+            sender=AID(WORLD_AGENT, platform),
+            receivers=(AID(agent, platform),),
+            content=payload.decode(),
+            language="json",
+            ontology=PERCEPT_ONTOLOGY,
+        )
+        self._link.put(self._link.keys.inbox(agent), codec.dumps(message))
 
     def deliver(self, receiver: str, payload: bytes) -> None:
         self._link.put(self._link.keys.inbox(receiver), payload)
@@ -133,44 +157,3 @@ def _outgoing(runner: WorldRunner, link: ZenohLink, sample: RawSample) -> None:
         _log.warning("world: sample on unexpected key %r ignored", sample.key)
         return
     runner.outgoing(sender, sample.payload)
-
-
-@final
-@dataclass(frozen=True, slots=True)
-class BodyConnection:
-    """An agent's body and the world clock it follows, fed by two subscriptions."""
-
-    body: Body
-    clock: WorldClock
-    _streams: tuple[SampleStream, ...]
-
-    async def aclose(self) -> None:
-        """Undeclare the subscriptions (the link itself belongs to the caller)."""
-        for stream in self._streams:
-            await stream.aclose()
-
-
-def open_body(link: ZenohLink, name: str, *, sync: bool = False) -> BodyConnection:
-    """Wire agent ``name``'s body and world clock to ``link``.
-
-    Subscribes to ``world/percept/<name>`` and ``world/clock`` only (the router's
-    rules allow nothing else) and sends commands on ``world/cmd/<name>``.
-    """
-    keys = link.keys
-    cmd_key = keys.world("cmd", name)
-    body = Body(name, lambda payload: link.put(cmd_key, payload), sync=sync)
-    clock = WorldClock()
-    percepts = link.subscribe(keys.world("percept", name))
-    percepts.set_handler(lambda s: body.on_percept(s.payload))
-    ticks = link.subscribe(keys.world("clock"))
-    ticks.set_handler(lambda s: _tick(clock, s))
-    return BodyConnection(body, clock, (percepts, ticks))
-
-
-def _tick(clock: WorldClock, sample: RawSample) -> None:
-    try:
-        _, time = decode_clock(sample.payload)
-    except ValueError:
-        _log.warning("world clock: bad sample %r ignored", sample.payload[:40])
-        return
-    clock.advance_to(time)

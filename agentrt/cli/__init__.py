@@ -23,6 +23,7 @@ Handler = Callable[[argparse.Namespace], int]
 # Subcommand modules, in the order they appear in ``agentrt --help``.
 _COMMAND_MODULES: tuple[str, ...] = (
     "agentrt.cli.platform_cmd",
+    "agentrt.cli.world_cmd",
 )
 
 

@@ -1,0 +1,109 @@
+"""``EmbodiedAgent``: an agentrt agent with a body in the world.
+
+Subclass it like :class:`agentrt.Agent` and use ``self.body``::
+
+    class Scout(EmbodiedAgent):
+        async def setup(self) -> None:
+            await super().setup()
+            self.add_behaviour(Patrol())
+
+    class Patrol(CyclicBehaviour):
+        async def run(self) -> None:
+            body = self.agent.body
+            percept = await body.perceive()
+            if not percept.objects:
+                body.move_to((400.0, 200.0))
+
+The body speaks to the world over the agent's own transport: each command is an
+ACL REQUEST to ``world`` (ontology :data:`~world.server.BODY_ONTOLOGY`), sent in
+order by an actuator behaviour, and each percept an ACL INFORM from ``world``
+(ontology :data:`~world.server.PERCEPT_ONTOLOGY`), routed to a feeder behaviour
+that hands it to the body and advances :attr:`EmbodiedAgent.world_clock`. With
+radio routing on, both go through the world like every other message, so the
+agent needs nothing but its container.
+"""
+
+from __future__ import annotations
+
+import asyncio
+
+from agentrt.acl.aid import AID
+from agentrt.acl.message import ACLMessage
+from agentrt.acl.performative import Performative
+from agentrt.acl.template import MessageTemplate
+from agentrt.agent import Agent
+from agentrt.behaviours.simple import CyclicBehaviour
+from world.body import Body
+from world.clock import WorldClock
+from world.server import BODY_ONTOLOGY, PERCEPT_ONTOLOGY, WORLD_AGENT
+
+__all__ = ["EmbodiedAgent"]
+
+
+class EmbodiedAgent(Agent):
+    """An agent whose ``body`` moves in the world and whose percepts come from it.
+
+    Args:
+        name: The agent's name; the scenario must give it a body of that name.
+        sync: The world runs step-synchronously (see :class:`~world.body.Body`).
+        mailbox_size: As for :class:`agentrt.Agent`.
+        **arguments: As for :class:`agentrt.Agent`.
+
+    Invariant: ``body`` exists from construction; commands issued before the
+    agent starts are sent, in order, once it has.
+    """
+
+    def __init__(
+        self, name: str, *, sync: bool = False, mailbox_size: int = 1000, **arguments: object
+    ) -> None:
+        super().__init__(name, mailbox_size=mailbox_size, **arguments)
+        self._commands: asyncio.Queue[bytes] = asyncio.Queue()
+        self.body = Body(name, self._commands.put_nowait, sync=sync)
+        """This agent's body: ``move_to``, ``set_velocity``, ``stop``, ``act``, ``perceive``."""
+        self.world_clock = WorldClock()
+        """Simulated time as of the latest percept (the core's Clock Protocol)."""
+
+    async def setup(self) -> None:
+        """Start the body's feeder and actuator behaviours; call it from overrides."""
+        world = AID(WORLD_AGENT)
+        self.add_behaviour(
+            _PerceptFeeder(self),
+            MessageTemplate(ontology=PERCEPT_ONTOLOGY, performative=Performative.INFORM),
+        )
+        self.add_behaviour(_Actuator(self, world))
+
+
+class _PerceptFeeder(CyclicBehaviour):
+    def __init__(self, owner: EmbodiedAgent) -> None:
+        super().__init__(name="percept-feeder")
+        self._owner = owner
+
+    async def run(self) -> None:
+        message = await self.receive()
+        if message is None or message.sender is None or message.sender.name != WORLD_AGENT:
+            return
+        content = message.content
+        payload = content.encode() if isinstance(content, str) else (content or b"")
+        self._owner.body.on_percept(payload)
+        latest = self._owner.body.latest
+        if latest is not None:
+            self._owner.world_clock.advance_to(latest.time)
+
+
+class _Actuator(CyclicBehaviour):
+    def __init__(self, owner: EmbodiedAgent, world: AID) -> None:
+        super().__init__(name="body-actuator")
+        self._owner = owner
+        self._world = world
+
+    async def run(self) -> None:
+        payload = await self._owner._commands.get()
+        await self.send(
+            ACLMessage(
+                Performative.REQUEST,
+                receivers=(self._world,),
+                content=payload.decode(),
+                language="json",
+                ontology=BODY_ONTOLOGY,
+            )
+        )
