@@ -158,8 +158,13 @@ class Renderer:
                 continue
             if record.sender not in rows or record.receiver not in rows:
                 continue
-            a = self.to_pixel(*snapshot.positions[rows[record.sender]].tolist())
-            b = self.to_pixel(*snapshot.positions[rows[record.receiver]].tolist())
+            i, j = rows[record.sender], rows[record.receiver]
+            a, b = _shorten(
+                self.to_pixel(*snapshot.positions[i].tolist()),
+                self.to_pixel(*snapshot.positions[j].tolist()),
+                float(snapshot.radii[i]) * self.options.scale + 2,
+                float(snapshot.radii[j]) * self.options.scale + 2,
+            )
             colour = DELIVERED if record.outcome.arrives else DROPPED
             _arrow(draw, a, b, colour)
             if not record.outcome.arrives:
@@ -238,6 +243,17 @@ def _arrow(
     for side in (-0.4, 0.4):
         tip = (b[0] - 12 * math.cos(angle + side), b[1] - 12 * math.sin(angle + side))
         draw.line((*b, *tip), fill=colour, width=2)
+
+
+def _shorten(
+    a: tuple[float, float], b: tuple[float, float], cut_a: float, cut_b: float
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The segment a-b with ``cut_a`` and ``cut_b`` pixels taken off its ends."""
+    length = math.hypot(b[0] - a[0], b[1] - a[1])
+    if length <= cut_a + cut_b:
+        return a, b
+    ux, uy = (b[0] - a[0]) / length, (b[1] - a[1]) / length
+    return (a[0] + ux * cut_a, a[1] + uy * cut_a), (b[0] - ux * cut_b, b[1] - uy * cut_b)
 
 
 def _rgb(colour: str) -> Colour:
