@@ -171,3 +171,50 @@ async def test_step_synchronous_mode_waits_for_ready(
         group.create_task(runner.run())
         group.create_task(both())
     assert cycles == [0, 2, 4, 6]
+
+
+async def _scripted_run(text: str, seed: int, record: Path) -> None:
+    from world import parse_scenario
+
+    scenario = parse_scenario(text)
+    port = FakePort()
+    runner = WorldRunner(
+        scenario,
+        scenario_text=text,
+        port=port,
+        clock=VirtualClock(autojump=True),
+        decode_message=decode_acl,
+        options=RunOptions(speed=1.0, seed=seed, record=record),
+    )
+
+    async def drive() -> None:
+        for n in range(40):
+            percept = await _next(port, "commAgent")
+            runner.outgoing("commAgent", _cfp("commAgent", "recAgent", n))
+            target = (400.0 + 3 * n, 200.0 + (n % 5)) if n % 2 else (380.0, 210.0 - n)
+            runner.command("commAgent", encode_action(MoveTo(target)))
+            runner.command("recAgent", encode_action(MoveTo((percept.position[0], 190.0))))
+        runner.stop()
+
+    async with asyncio.TaskGroup() as group:
+        group.create_task(runner.run())
+        group.create_task(drive())
+
+
+async def test_same_seed_and_inputs_give_the_same_run(two_agents_text: str, tmp_path: Path) -> None:
+    text = two_agents_text.replace("comm_radius = 300", "comm_radius = 2000") + (
+        "\n[comms]\nloss = 0.5\n"
+    )
+    runs = []
+    for k, seed in enumerate((5, 5, 6)):
+        path = tmp_path / f"run{k}.jsonl"
+        await _scripted_run(text, seed, path)
+        runs.append(load_recording(path))
+    first, again, other = runs
+    assert len(first.frames) == len(again.frames) > 40
+    for a, b in zip(first.frames, again.frames, strict=True):
+        assert np.array_equal(a.positions, b.positions)
+    assert first.inputs == again.inputs
+    outcomes = [[m.outcome for m in r.messages] for r in runs]
+    assert outcomes[0] == outcomes[1] != outcomes[2]
+    assert len(set(outcomes[0])) == 2  # some lost, some delivered
