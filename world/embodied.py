@@ -33,6 +33,7 @@ from agentrt.acl.performative import Performative
 from agentrt.acl.template import MessageTemplate
 from agentrt.agent import Agent
 from agentrt.behaviours.simple import CyclicBehaviour
+from agentrt.clock import Clock
 from world.body import Body
 from world.clock import WorldClock
 from world.server import BODY_ONTOLOGY, PERCEPT_ONTOLOGY, WORLD_AGENT
@@ -46,6 +47,10 @@ class EmbodiedAgent(Agent):
     Args:
         name: The agent's name; the scenario must give it a body of that name.
         sync: The world runs step-synchronously (see :class:`~world.body.Body`).
+        world_time: The agent's clock (its behaviours' sleeps, tickers and receive
+            timeouts) is :attr:`world_clock`, so it follows the world's simulated
+            time, as fast or as slow as the world runs; False keeps the
+            container's clock.
         mailbox_size: As for :class:`agentrt.Agent`.
         **arguments: As for :class:`agentrt.Agent`.
 
@@ -54,14 +59,30 @@ class EmbodiedAgent(Agent):
     """
 
     def __init__(
-        self, name: str, *, sync: bool = False, mailbox_size: int = 1000, **arguments: object
+        self,
+        name: str,
+        *,
+        sync: bool = False,
+        world_time: bool = True,
+        mailbox_size: int = 1000,
+        **arguments: object,
     ) -> None:
         super().__init__(name, mailbox_size=mailbox_size, **arguments)
+        self._world_time = world_time
         self._commands: asyncio.Queue[bytes] = asyncio.Queue()
         self.body = Body(name, self._commands.put_nowait, sync=sync)
         """This agent's body: ``move_to``, ``set_velocity``, ``stop``, ``act``, ``perceive``."""
         self.world_clock = WorldClock()
         """Simulated time as of the latest percept (the core's Clock Protocol)."""
+
+    @property
+    def clock(self) -> Clock:
+        """:attr:`world_clock` when following world time, else the container's clock.
+
+        World time advances with each percept, so its resolution is the sensor
+        period (e.g. 0.1 s at 10 Hz); it stands still while the world is paused.
+        """
+        return self.world_clock if self._world_time else super().clock
 
     async def setup(self) -> None:
         """Start the body's feeder and actuator behaviours; call it from overrides."""

@@ -19,6 +19,7 @@ from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
 from agentrt.agent import Agent
 from agentrt.behaviours.simple import CyclicBehaviour, OneShotBehaviour
+from agentrt.transport.directory import AMSEventKind
 from world.scenario import Scenario
 from world.server import PERCEPT_ONTOLOGY, WORLD_AGENT, RunOptions, RunSummary, WorldRunner
 from world.zenoh_world import decode_acl
@@ -55,9 +56,11 @@ class LocalWorld(Agent):
             decode_message=decode_acl,
             options=self._options,
         )
+        live: set[str] = set()
         self.add_behaviour(_Run(self, runner))
         self.add_behaviour(_Relay(runner))
-        self.add_behaviour(_SendPercepts(self._outgoing))
+        self.add_behaviour(_TrackLive(live))
+        self.add_behaviour(_SendPercepts(self._outgoing, live))
 
     async def wait_summary(self) -> RunSummary:
         """Wait until the run has ended and return its summary."""
@@ -111,13 +114,33 @@ class _Relay(CyclicBehaviour):
             self._runner.outgoing(message.sender.name, codec.dumps(message))
 
 
+class _TrackLive(OneShotBehaviour):
+    """Keeps the set of live agents from the white pages (percepts go only to them)."""
+
+    def __init__(self, live: set[str]) -> None:
+        super().__init__(name="world-live-agents")
+        self._live = live
+
+    async def run(self) -> None:
+        async with await self.agent.ams.subscribe() as events:
+            self._live.update(entry.aid.name for entry in await self.agent.ams.search())
+            async for event in events:
+                if event.kind is AMSEventKind.LEFT:
+                    self._live.discard(event.entry.aid.name)
+                else:
+                    self._live.add(event.entry.aid.name)
+
+
 class _SendPercepts(CyclicBehaviour):
-    def __init__(self, queue: asyncio.Queue[tuple[str, bytes]]) -> None:
+    def __init__(self, queue: asyncio.Queue[tuple[str, bytes]], live: set[str]) -> None:
         super().__init__(name="world-percepts")
         self._queue = queue
+        self._live = live
 
     async def run(self) -> None:
         agent, payload = await self._queue.get()
+        if agent not in self._live:
+            return  # no such agent (yet): a real world's percept would go unheard too
         await self.send(
             ACLMessage(
                 Performative.INFORM,
