@@ -87,6 +87,7 @@ class Physics:
         self._object_cache: tuple[tuple[str, ...], tuple[str, ...], FloatArray, FloatArray] | None
         self._object_cache = None
         self._state = pymunk.batch.Buffer()
+        self._cached: tuple[int, tuple[FloatArray, FloatArray, FloatArray]] | None = None
         self._force_buffer = pymunk.batch.Buffer()
         self._native_rows = self._map_native_order()
         self._forces = np.zeros((self._native_count, 2))
@@ -224,11 +225,18 @@ class Physics:
     # -- stepping -----------------------------------------------------------------
 
     def _read(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        # The space only changes in step(), so one read serves every caller until then.
+        if self._cached is not None and self._cached[0] == self.steps:
+            return self._cached[1]
         self._state.clear()
         pymunk.batch.get_space_bodies(self._space, _STATE_FIELDS, self._state)
         records = np.frombuffer(self._state.float_buf(), dtype=np.float64).reshape(-1, 5)
         mine = records[self._native_rows]
-        return mine[:, 1:3].copy(), mine[:, 3:5].copy(), mine[:, 0].copy()
+        state = (mine[:, 1:3].copy(), mine[:, 3:5].copy(), mine[:, 0].copy())
+        for array in state:
+            array.flags.writeable = False
+        self._cached = (self.steps, state)
+        return state
 
     def _control(self, positions: FloatArray, velocities: FloatArray) -> FloatArray:
         desired = np.zeros_like(velocities)
