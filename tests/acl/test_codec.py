@@ -5,7 +5,8 @@ from __future__ import annotations
 from datetime import UTC, datetime
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from agentrt.acl import (
     AID,
@@ -23,11 +24,13 @@ A = AID("a", "p")
 B = AID("b", "p")
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages)
 def test_json_round_trip_is_exact(msg: ACLMessage) -> None:
     assert loads(dumps(msg)) == msg
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages)
 def test_fipa_round_trip_is_exact(msg: ACLMessage) -> None:
     back = loads(dumps(msg, format="fipa"), format="fipa")
@@ -126,6 +129,7 @@ def test_fipa_errors_name_field_position_and_expectation(
     assert info.value.position is not None
 
 
+@settings(deadline=None)  # a loaded CI machine must not fail on time
 @given(messages)
 def test_truncated_bytes_never_raise_anything_but_decode_errors(msg: ACLMessage) -> None:
     formats: tuple[Format, ...] = ("json", "fipa")
@@ -141,3 +145,30 @@ def test_truncated_bytes_never_raise_anything_but_decode_errors(msg: ACLMessage)
 def test_unknown_format_is_refused() -> None:
     with pytest.raises(ValueError, match="format"):
         dumps(ACLMessage(Performative.INFORM), format="xml")  # type: ignore[arg-type]
+
+
+@settings(deadline=None)  # a loaded CI machine must not fail on time
+@given(st.binary(max_size=200))
+def test_random_bytes_never_raise_anything_but_decode_errors(data: bytes) -> None:
+    formats: tuple[Format, ...] = ("json", "fipa")
+    for fmt in formats:
+        try:
+            loads(data, format=fmt)
+        except ACLDecodeError:
+            pass
+
+
+@pytest.mark.parametrize("fmt", ["json", "fipa"])
+def test_deep_nesting_and_non_bytes_are_decode_errors(fmt: Format) -> None:
+    deep = b"[" * 100_000
+    if fmt == "fipa":
+        deep = b"(inform :sender (agent-identifier :addresses " + b"(" * 100_000
+    with pytest.raises(ACLDecodeError):
+        loads(deep, format=fmt)
+    with pytest.raises(ACLDecodeError, match="expected bytes"):
+        loads("text", format=fmt)  # type: ignore[arg-type]
+
+
+def test_control_characters_end_a_fipa_word() -> None:
+    with pytest.raises(ACLDecodeError, match="X-bad at byte 14: expected a word"):
+        loads(b"(inform :X-bad\x00key x)", format="fipa")
