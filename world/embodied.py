@@ -55,7 +55,8 @@ class EmbodiedAgent(Agent):
         **arguments: As for :class:`agentrt.Agent`.
 
     Invariant: ``body`` exists from construction; commands issued before the
-    agent starts are sent, in order, once it has.
+    agent starts, or before its first percept (the world may start later), are
+    held and sent in order once the world has been heard from.
     """
 
     def __init__(
@@ -119,6 +120,8 @@ class _Actuator(CyclicBehaviour):
 
     async def run(self) -> None:
         payload = await self._owner._commands.get()
+        # Hold commands until the world has shown itself (it may start after us).
+        await self._owner.body.wait_for(lambda p: True)
         await self.send(
             ACLMessage(
                 Performative.REQUEST,
