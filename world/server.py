@@ -129,6 +129,9 @@ class RunOptions:
         record_every: Record every n-th frame (inputs and messages are always kept).
         render: Write an animated GIF of the run here at the end.
         render_fps: Frames per second of simulated time in the GIF.
+        step_in_thread: Step the physics in a worker thread so the loop keeps
+            serving messages meanwhile (the world process does). Off for runs on
+            a virtual clock, which must not wait on threads.
     """
 
     speed: float = 1.0
@@ -139,6 +142,7 @@ class RunOptions:
     record_every: int = 1
     render: Path | None = None
     render_fps: float = 15.0
+    step_in_thread: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -312,8 +316,11 @@ class WorldRunner:
             self._publish_percepts(snapshot)
             if self.options.sync and snapshot.step % self._cycle == 0:
                 await self._await_ready()
-            physics.step()
-            snapshot = physics.snapshot()
+            if self.options.step_in_thread:
+                # Only this task touches the physics; the loop meanwhile just queues.
+                snapshot = await asyncio.to_thread(self._advance)
+            else:
+                snapshot = self._advance()
             self._keep_frame(snapshot, recorder)
             self._port.clock(encode_clock(snapshot.step, snapshot.time))
             goal = goal_reached(self.scenario, snapshot)
@@ -334,6 +341,10 @@ class WorldRunner:
             messages=dict(self._counts),
             stopped=self._stop.is_set() and not goal,
         )
+
+    def _advance(self) -> Snapshot:
+        self.physics.step()
+        return self.physics.snapshot()
 
     def _apply_commands(self, recorder: Recorder | None) -> None:
         queue, self._commands = self._commands, []

@@ -101,6 +101,7 @@ async def _serve(args: argparse.Namespace, scenario: Scenario, text: str) -> int
         think_time=args.think_time,
         record=record,
         render=args.render,
+        step_in_thread=True,
     )
     listen = tuple(args.listen) or (("tcp/127.0.0.1:0",) if args.mode == "peer" else ())
     settings = ZenohSettings(

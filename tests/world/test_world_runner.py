@@ -173,7 +173,8 @@ async def test_step_synchronous_mode_waits_for_ready(
     assert cycles == [0, 2, 4, 6]
 
 
-async def _scripted_run(text: str, seed: int, record: Path) -> None:
+async def _scripted_run(text: str, seed: int, record: Path, *, threaded: bool = False) -> None:
+    from agentrt.clock import RealClock
     from world import parse_scenario
 
     scenario = parse_scenario(text)
@@ -182,9 +183,11 @@ async def _scripted_run(text: str, seed: int, record: Path) -> None:
         scenario,
         scenario_text=text,
         port=port,
-        clock=VirtualClock(autojump=True),
+        clock=RealClock() if threaded else VirtualClock(autojump=True),
         decode_message=decode_acl,
-        options=RunOptions(speed=1.0, seed=seed, record=record),
+        options=RunOptions(
+            speed=0.0 if threaded else 1.0, seed=seed, record=record, step_in_thread=threaded
+        ),
     )
 
     async def drive() -> None:
@@ -218,3 +221,12 @@ async def test_same_seed_and_inputs_give_the_same_run(two_agents_text: str, tmp_
     outcomes = [[m.outcome for m in r.messages] for r in runs]
     assert outcomes[0] == outcomes[1] != outcomes[2]
     assert len(set(outcomes[0])) == 2  # some lost, some delivered
+
+
+async def test_stepping_in_a_thread_changes_nothing(two_agents_text: str, tmp_path: Path) -> None:
+    await _scripted_run(two_agents_text, 1, tmp_path / "inline.jsonl")
+    await _scripted_run(two_agents_text, 1, tmp_path / "thread.jsonl", threaded=True)
+    inline, threaded = (load_recording(tmp_path / n) for n in ("inline.jsonl", "thread.jsonl"))
+    assert inline.inputs == threaded.inputs
+    assert len(inline.frames) == len(threaded.frames)
+    assert np.array_equal(inline.frames[-1].positions, threaded.frames[-1].positions)
