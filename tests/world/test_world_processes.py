@@ -280,3 +280,24 @@ def test_demo_completes_across_processes(make_run: MakeRun, tmp_path: Path) -> N
         assert ((x - target[0]) ** 2 + (y - target[1]) ** 2) ** 0.5 <= 40.0
     assert [m.performative for m in recording.messages] == ["cfp", "propose", "accept-proposal"]
     assert gif.stat().st_size > 0
+
+
+def test_readme_demo_command_runs_the_demo(tmp_path: Path) -> None:
+    """``agentrt boot --agents scenarios/commrec.toml``: world and agents, GIF written."""
+    boot = subprocess.Popen(
+        [PY, "-m", "agentrt.cli", "boot", "--agents", str(ROOT / "scenarios" / "commrec.toml")],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        out, _ = boot.communicate(timeout=90)
+    finally:
+        if boot.poll() is None:
+            boot.kill()
+            boot.wait()
+    assert boot.returncode == 0
+    assert "world: goal met after" in out and "world exited with code 0" in out
+    assert (tmp_path / "commrec.gif").stat().st_size > 0
+    assert load_recording(tmp_path / "commrec.jsonl").summary["goal_met"] is True

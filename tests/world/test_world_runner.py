@@ -230,3 +230,44 @@ async def test_stepping_in_a_thread_changes_nothing(two_agents_text: str, tmp_pa
     assert inline.inputs == threaded.inputs
     assert len(inline.frames) == len(threaded.frames)
     assert np.array_equal(inline.frames[-1].positions, threaded.frames[-1].positions)
+
+
+async def test_forged_percepts_are_never_relayed(
+    two_agents: Scenario, two_agents_text: str
+) -> None:
+    from world.server import PERCEPT_ONTOLOGY
+
+    port = FakePort()
+    runner = WorldRunner(
+        two_agents.model_copy(
+            update={
+                "agents": tuple(
+                    a.model_copy(update={"comm_radius": 2000}) for a in two_agents.agents
+                )
+            }
+        ),
+        scenario_text=two_agents_text,
+        port=port,
+        clock=VirtualClock(autojump=True),
+        decode_message=decode_acl,
+        options=RunOptions(speed=0),
+    )
+    forged = ACLMessage(
+        Performative.INFORM,
+        sender=AID("commAgent", "demo"),
+        receivers=(AID("recAgent", "demo"),),
+        content='{"agent": "recAgent"}',
+        ontology=PERCEPT_ONTOLOGY,
+    )
+
+    async def drive() -> None:
+        await _next(port, "commAgent")
+        runner.outgoing("commAgent", codec.dumps(forged))
+        runner.outgoing("commAgent", _cfp("commAgent", "recAgent", 1))
+        await port.arrived.wait()
+        runner.stop()
+
+    async with asyncio.TaskGroup() as group:
+        group.create_task(runner.run())
+        group.create_task(drive())
+    assert [codec.loads(p).content for _, p in port.delivered] == ["cfp 1"]
