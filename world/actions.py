@@ -2,7 +2,8 @@
 
 The world queues actions and applies them between physics steps in the order they
 arrived; an action never touches the space directly. The codec is JSON because the
-actions cross process boundaries (``world/cmd/<agent>``) and the recording file.
+actions cross process boundaries (as the content of a body-command ACL message)
+and the recording file.
 
 >>> decode_action(encode_action(MoveTo((3.0, 4.0))))
 MoveTo(target=(3.0, 4.0))
@@ -74,7 +75,7 @@ class Ready:
 
 
 Command = Action | Ready
-"""What travels on ``world/cmd/<agent>``: an action, or a :class:`Ready`."""
+"""What a body sends the world: an action, or a :class:`Ready`."""
 
 
 def action_to_dict(action: Action) -> dict[str, object]:
@@ -119,7 +120,7 @@ def encode_action(action: Action) -> bytes:
 
 
 def encode_command(command: Command) -> bytes:
-    """Encode an action or a :class:`Ready` for ``world/cmd/<agent>``."""
+    """Encode an action or a :class:`Ready` for the world."""
     if isinstance(command, Ready):
         return json.dumps({"type": "ready", "step": command.step}).encode()
     return encode_action(command)

@@ -1,13 +1,12 @@
 """An agent's body: the only way an agent acts on or learns about the world.
 
 A :class:`Body` turns calls such as ``move_to((x, y))`` into commands for the world
-(``world/cmd/<agent>``) and hands out the percepts the world publishes for this
-agent alone (``world/percept/<agent>``). It holds nothing else: there is no call
-that returns world state beyond the agent's own perception.
+and hands out the percepts the world sends this agent alone. It holds nothing
+else: there is no call that returns world state beyond the agent's own perception.
 
 The body is transport-agnostic: it is given a ``send`` function for commands and
-fed percept payloads with :meth:`Body.on_percept` (the zenoh wiring is
-:func:`world.zenoh_world.open_body`).
+fed percept payloads with :meth:`Body.on_percept`; :class:`world.embodied.EmbodiedAgent`
+wires both to ACL messages to and from agent ``world``.
 """
 
 from __future__ import annotations

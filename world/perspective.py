@@ -294,7 +294,7 @@ def in_comm_range(snapshot: Snapshot, sender: str, receiver: str) -> bool:
 
 
 def encode_percept(percept: Percept) -> bytes:
-    """Encode a percept for ``world/percept/<agent>``."""
+    """Encode a percept for the wire (the content of the world's percept message)."""
     return json.dumps(
         {
             "agent": percept.agent,

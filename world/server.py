@@ -248,7 +248,8 @@ class WorldRunner:
         self._render_every = max(1, round(1 / (self.options.render_fps * dt)))
 
     def command(self, agent: str, payload: bytes) -> None:
-        """Queue a command that arrived on ``world/cmd/<agent>``; bad bytes are logged."""
+        """Queue a body command from ``agent`` (checked at the step boundary; bad bytes
+        are logged there and dropped)."""
         if agent not in self._names:
             _log.warning("world: command for unknown agent %r ignored", agent)
             return
