@@ -45,6 +45,8 @@ def test_credentials_are_fresh_private_and_complete(tmp_path: Path) -> None:
     settings = first.client_settings("a")
     assert settings.mode == "client" and settings.user == "a"
     assert first.child_env("a")["AGENTRT_ZENOH_PASSWORD"] == first.passwords["a"]
+    router = first.router_settings()
+    assert router.mode == "router" and router.config_file == first.router_config
 
 
 def test_reserved_and_invalid_names_are_refused(tmp_path: Path) -> None:
