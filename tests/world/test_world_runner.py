@@ -84,6 +84,8 @@ async def test_messages_arrive_only_in_range_and_the_run_replays(
         runner.outgoing("commAgent", _cfp("commAgent", "recAgent", 2))  # now 280 m
         runner.outgoing("recAgent", _cfp("commAgent", "recAgent", 3))  # spoofed sender
         runner.outgoing("commAgent", b"not an ACL message")
+        runner.command("commAgent", b'{"type": "fly"}')  # logged and dropped
+        runner.command("nobody", encode_action(MoveTo((0.0, 0.0))))  # no such body
         await port.arrived.wait()
         runner.command("recAgent", encode_action(MoveTo((400.0, 200.0))))
         runner.command("commAgent", encode_action(MoveTo((400.0, 200.0))))
