@@ -25,6 +25,7 @@ _COMMAND_MODULES: tuple[str, ...] = (
     "agentrt.cli.platform_cmd",
     "agentrt.cli.taems_cmd",
     "agentrt.cli.schedule_cmd",
+    "agentrt.cli.world_cmd",
 )
 
 

@@ -8,6 +8,7 @@ off, and is terminated (then killed) at teardown whatever the test did.
 from __future__ import annotations
 
 import asyncio
+import os
 import shutil
 import signal
 import socket
@@ -43,13 +44,16 @@ class Processes:
     endpoint: str
     started: list[subprocess.Popen[bytes]] = field(default_factory=list)
 
-    def agentrt(self, *args: str, stdout: int | None = None) -> subprocess.Popen[bytes]:
+    def agentrt(
+        self, *args: str, stdout: int | None = None, env: dict[str, str] | None = None
+    ) -> subprocess.Popen[bytes]:
         """Start ``python -m agentrt.cli ARGS`` (stderr captured, for assertions)."""
         process = subprocess.Popen(
             [sys.executable, "-m", "agentrt.cli", *args],
             cwd=self.folder,
             stdout=stdout,
             stderr=subprocess.PIPE,
+            env=None if env is None else {**os.environ, **env},
         )
         self.started.append(process)
         return process
@@ -112,16 +116,8 @@ class Hub:
     aid: AID
 
     async def wait_live(self, *names: str) -> None:
-        """Wait until every name is in the AMS (JOINED events; no timed waits)."""
-        events = await self.transport.ams.subscribe()
-        try:
-            pending = set(names) - {e.aid.name for e in await self.transport.ams.search()}
-            while pending:
-                event = await events.receive()
-                if event.kind is AMSEventKind.JOINED:
-                    pending.discard(event.entry.aid.name)
-        finally:
-            await events.aclose()
+        """Wait until every name is live in the AMS view (liveliness; no timed waits)."""
+        await self.transport.ams.wait_live(set(names))
 
     async def wait_gone(self, name: str) -> None:
         """Wait until ``name`` has left the AMS."""
