@@ -18,15 +18,26 @@ from __future__ import annotations
 import json
 import re
 from bisect import bisect_right
-from typing import final
+from typing import cast, final
 
 from taems._exceptions import Location, ParseError
 
-__all__ = ["Atom", "Node", "SList", "Text", "offset_of", "read_fast", "read_located"]
+__all__ = [
+    "Atom",
+    "Node",
+    "SList",
+    "Text",
+    "flat_field",
+    "offset_of",
+    "read_fast",
+    "read_located",
+]
 
 # Whitespace matches nothing, so finditer skips it; a lone '"' is an unterminated string.
 _TOKEN = re.compile(r'[()]|;[^\n]*|"[^"\n]*"|[^\s();"]+|"')
 _COMMENT = re.compile(r";[^\n]*")
+_INNERMOST = re.compile(r"\(([^()]*)\)")
+_FAST_TOKEN = re.compile(r"[()]|\{[^{}]*\}|[^\s(){}]+")
 
 
 @final
@@ -86,13 +97,18 @@ class Text:
 def read_fast(text: str) -> list[list[Node]] | None:
     """The top-level lists of ``text``, or ``None`` if it needs :func:`read_located`.
 
-    ``None`` means the text is malformed or has something the JSON trick cannot
-    carry (quoted strings, backslashes): the located reader then reports or reads it.
+    Innermost lists (fields such as ``(density 1)``, most of a file) come back as
+    one string ``"{density 1}"`` rather than a list: strings are not tracked by
+    the garbage collector, and a 10,000-method file has 150,000 such lists. Use
+    :func:`flat_field` to split one. ``None`` means the text is malformed or has
+    something this trick cannot carry (quoted strings, backslashes, braces): the
+    located reader then reports or reads it.
     """
-    if '"' in text or "\\" in text:
+    if '"' in text or "\\" in text or "{" in text or "}" in text:
         return None
     body = _COMMENT.sub("", text) if ";" in text else text
-    tokens = _TOKEN.findall(body)
+    body = _INNERMOST.sub(r"{\1}", " ".join(body.split()))
+    tokens = _FAST_TOKEN.findall(body)
     if not tokens:
         return []
     joined = '["' + '","'.join(tokens) + '"]'
@@ -105,6 +121,13 @@ def read_fast(text: str) -> list[list[Node]] | None:
     if not isinstance(tree, list) or not all(isinstance(spec, list) for spec in tree):
         return None
     return tree
+
+
+def flat_field(node: Node) -> list[Node] | None:
+    """The items of a field :func:`read_fast` kept as ``"{name value ...}"``, else ``None``."""
+    if type(node) is str and node[:1] == "{":
+        return cast("list[Node]", node[1:-1].split())
+    return None
 
 
 def read_located(source: Text) -> list[SList]:

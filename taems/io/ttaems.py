@@ -31,7 +31,15 @@ from typing import NoReturn, final
 
 from taems._exceptions import DistributionError, Location, ParseError, StructureError
 from taems.distribution import Distribution
-from taems.io._sexpr import Node, Text, is_quoted, offset_of, read_fast, read_located
+from taems.io._sexpr import (
+    Node,
+    Text,
+    flat_field,
+    is_quoted,
+    offset_of,
+    read_fast,
+    read_located,
+)
 from taems.model import (
     Agent,
     Attributes,
@@ -195,6 +203,9 @@ class _Fields:
         self.values = values
         names = allowed.names
         for item in items:
+            flat = flat_field(item)
+            if flat:
+                item = flat  # the fast tree: a field of atoms only, kept as one string
             if type(item) is list and item and type(item[0]) is str:
                 name = item[0].lower()  # the fast tree: plain lists and strings
             else:
@@ -670,6 +681,7 @@ class _Builder:
     def _attributes(self, name: str, body: list[Node], spec: list[Node]) -> Attributes:
         names = []
         for item in body:
+            item = flat_field(item) or item
             if isinstance(item, list) and item and isinstance(item[0], str):
                 names.append(item[0].lower())
         f = self._fields(name, body, _Allowed("label", *dict.fromkeys(names)), spec)

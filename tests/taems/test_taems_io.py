@@ -6,6 +6,7 @@ import pytest
 
 import taems
 from taems.io import dumps_json, dumps_toml, load_any, loads_json, loads_toml
+from taems.io._sexpr import Node, Text, flat_field, read_fast, read_located
 from tests.taems.corpus import SCENARIOS, Case, cases, method, task
 
 SHIPPED = sorted(SCENARIOS.glob("*.ttaems"))
@@ -238,21 +239,32 @@ def test_json_structural_error_is_a_structure_error() -> None:
         loads_json(text)
 
 
+def expanded(node: Node) -> Node:
+    """A fast-reader tree with its one-string fields split back into lists."""
+    flat = flat_field(node)
+    if flat is not None:
+        return flat
+    if isinstance(node, list):
+        return [expanded(child) for child in node]
+    return node
+
+
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_fast_and_located_readers_build_the_same_tree(path: Path) -> None:
-    from taems.io._sexpr import Text, read_fast, read_located
-
     text = path.read_text()
-    assert read_fast(text) == read_located(Text(text, path.name))
+    fast = read_fast(text)
+    assert fast is not None
+    assert [expanded(spec) for spec in fast] == read_located(Text(text, path.name))
 
 
 def test_the_fast_reader_declines_what_it_cannot_carry() -> None:
-    from taems.io._sexpr import read_fast
-
     assert read_fast('(spec_agent (label "A B"))') is None
+    assert read_fast("(spec_agent (label {A}))") is None
     assert read_fast("(spec_agent (label A)") is None
     assert read_fast("(a) b") is None
-    assert read_fast("(a ()) ; (b") == [["a", []]]
+    fast = read_fast("(a ()\n  (b c)) ; (d")
+    assert fast is not None
+    assert [expanded(spec) for spec in fast] == [["a", [], ["b", "c"]]]
 
 
 def test_readme_taems_example_runs_as_written(
