@@ -226,3 +226,18 @@ def test_token_soup_parses_or_raises_a_taems_error(tokens: list[str]) -> None:
     except (taems.ParseError, taems.StructureError):
         return
     assert taems.loads(taems.dumps(structure)) == structure
+
+
+@settings(max_examples=60, deadline=None)
+@given(structures())
+def test_fast_and_located_readers_agree_on_printed_structures(structure: taems.Structure) -> None:
+    from taems.io._sexpr import Text, read_fast, read_located
+    from tests.taems.test_taems_io import expanded
+
+    text = taems.dumps(structure)
+    fast = read_fast(text)
+    located = read_located(Text(text, "<dumped>"))
+    if fast is None:
+        assert '"' in text  # only quoted labels send a printed file to the located reader
+    else:
+        assert [expanded(spec) for spec in fast] == located
