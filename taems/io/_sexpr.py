@@ -116,7 +116,7 @@ def read_fast(text: str) -> list[list[Node]] | None:
     joined = joined.replace('"("', "[")
     try:
         tree = json.loads(joined)
-    except json.JSONDecodeError:
+    except (json.JSONDecodeError, RecursionError):  # deep nesting: the located reader copes
         return None
     if not isinstance(tree, list) or not all(isinstance(spec, list) for spec in tree):
         return None

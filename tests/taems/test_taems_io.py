@@ -285,3 +285,9 @@ def test_json_field_error_points_at_the_field_of_its_entry() -> None:
         loads_json(text, file="p.json")
     line = text.splitlines()[caught.value.location.line - 1]
     assert '"qaf": "q_mux"' in line
+
+
+def test_deep_nesting_is_a_parse_error_not_a_crash() -> None:
+    text = "(spec_task (label T) " + "(" * 5000 + ")" * 5000 + ")"
+    with pytest.raises(taems.ParseError, match="1:23: in spec_task expected a field name"):
+        taems.loads(text)
