@@ -64,6 +64,13 @@ def loads_json(text: str, *, file: str = "<string>") -> Structure:
         raise ParseError(
             Location(file, error.lineno, error.colno), "json", "valid JSON", error.msg
         ) from None
+    except RecursionError:
+        raise ParseError(
+            Location(file, 1, 1),
+            "json",
+            "nesting a structure can have",
+            "arrays or objects nested too deeply",
+        ) from None
     return _build(data, text, file, "json")
 
 
@@ -95,6 +102,13 @@ def loads_toml(text: str, *, file: str = "<string>") -> Structure:
         line, column = (int(match[1]), int(match[2])) if match else (1, 1)
         message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(error))
         raise ParseError(Location(file, line, column), "toml", "valid TOML", message) from None
+    except RecursionError:
+        raise ParseError(
+            Location(file, 1, 1),
+            "toml",
+            "nesting a structure can have",
+            "arrays or tables nested too deeply",
+        ) from None
     return _build(data, text, file, "toml")
 
 

@@ -291,3 +291,10 @@ def test_deep_nesting_is_a_parse_error_not_a_crash() -> None:
     text = "(spec_task (label T) " + "(" * 5000 + ")" * 5000 + ")"
     with pytest.raises(taems.ParseError, match="1:23: in spec_task expected a field name"):
         taems.loads(text)
+
+
+def test_deeply_nested_toml_and_json_are_parse_errors() -> None:
+    with pytest.raises(taems.ParseError, match="nested too deeply"):
+        loads_json("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(taems.ParseError, match="nested too deeply"):
+        loads_toml("a = " + "[" * 100_000 + "]" * 100_000)
