@@ -19,6 +19,7 @@ def normalised(d: D) -> bool:
     )
 
 
+@settings(deadline=None)  # a loaded machine must not fail a test on time
 @given(distributions(), distributions())
 def test_joint_sum_of_independent_distributions_has_the_sum_of_the_means(a: D, b: D) -> None:
     total = a + b
@@ -26,6 +27,7 @@ def test_joint_sum_of_independent_distributions_has_the_sum_of_the_means(a: D, b
     assert normalised(total)
 
 
+@settings(deadline=None)  # a loaded machine must not fail a test on time
 @given(st.lists(distributions(size=4), min_size=2, max_size=12))
 def test_long_sums_stay_bounded_normalised_and_keep_the_mean(parts: list[D]) -> None:
     total = D.point(0.0)
@@ -39,6 +41,7 @@ def test_long_sums_stay_bounded_normalised_and_keep_the_mean(parts: list[D]) -> 
     assert total.max <= math.fsum(p.max for p in parts) + 1e-6
 
 
+@settings(deadline=None)  # a loaded machine must not fail a test on time
 @given(distributions(), distributions())
 def test_max_and_min_bound_each_other_and_stay_normalised(a: D, b: D) -> None:
     high, low = a.maximum(b), a.minimum(b)
@@ -49,11 +52,13 @@ def test_max_and_min_bound_each_other_and_stay_normalised(a: D, b: D) -> None:
     assert math.isclose(high.expected + low.expected, a.expected + b.expected, abs_tol=1e-3)
 
 
+@settings(deadline=None)  # a loaded machine must not fail a test on time
 @given(distributions(), st.floats(min_value=0.0, max_value=100.0))
 def test_scaling_scales_the_mean(a: D, factor: float) -> None:
     assert math.isclose(a.scale(factor).expected, factor * a.expected, rel_tol=1e-9, abs_tol=1e-6)
 
 
+@settings(deadline=None)  # a loaded machine must not fail a test on time
 @given(distributions(), distributions(), st.floats(min_value=0.01, max_value=0.99))
 def test_mixture_mean_is_the_weighted_mean(a: D, b: D, w: float) -> None:
     mixed = D.mixture(((w, a), (1 - w, b)))
@@ -63,6 +68,7 @@ def test_mixture_mean_is_the_weighted_mean(a: D, b: D, w: float) -> None:
     )
 
 
+@settings(deadline=None)  # a loaded machine must not fail a test on time
 @given(st.lists(st.floats(min_value=0.0, max_value=1.0), min_size=1, max_size=5))
 def test_probabilities_must_sum_to_one(probabilities: list[float]) -> None:
     pairs = [(float(i), p) for i, p in enumerate(probabilities)]
