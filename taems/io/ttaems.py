@@ -277,7 +277,7 @@ class _Fields:
         field = self.values[name]
         key: tuple[Node, ...] | None = tuple(field)
         try:
-            cached = self.cache.get(tuple(field))
+            cached = self.cache.get(key) if key is not None else None
         except TypeError:  # a nested list: unhashable, and reported by _distribution
             key, cached = None, None
         if cached is None:
