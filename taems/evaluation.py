@@ -52,7 +52,7 @@ The choices the sources leave open, made here **[agentrt]**:
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import final
@@ -250,13 +250,13 @@ def evaluate(
     for commitment in promises:
         by_task.setdefault(commitment.task, []).append(commitment)
 
-    limits_used = any(n.kind is NleKind.LIMITS for n in structure.interrelationships)
     levels: _ResourceLevels | None = None
-    if limits_used:
+    if index.has_limits:
         first = _Run(index, by_task, done, None).run(entries)
         levels = _ResourceLevels(structure, first)
-    results = _Run(index, by_task, done, levels).run(entries)
-    return _summarise(structure, index, results, by_task, entries, root)
+    run = _Run(index, by_task, done, levels)
+    run.run(entries)
+    return _summarise(index, run, by_task, entries, root)
 
 
 class _Run:
@@ -274,6 +274,8 @@ class _Run:
         self.done = done
         self.levels = levels
         self.results: dict[str, MethodResult] = {}
+        # Nodes with a method that ran at or below them; the rest have quality 0.
+        self.touched: set[str] = set()
 
     def run(self, entries: list[tuple[float, int, str]]) -> dict[str, MethodResult]:
         """Evaluate every entry in (start, input order) order; each agent is a chain."""
@@ -286,6 +288,7 @@ class _Run:
             else:
                 result = self._method(method, planned, last.get(method.agent))
             self.results[label] = result
+            self.index.mark_ancestors(label, self.touched)
             last[method.agent] = result.finish
         return self.results
 
@@ -468,7 +471,7 @@ class _Run:
         return _probability_le(result.finish + nle.delay, start)
 
     def _span(self, label: str) -> tuple[bool, float, float]:
-        return _span(self.index, self.results, label)
+        return _span(self.index, self.results, self.touched, label)
 
 
 @final
@@ -483,9 +486,14 @@ class _Child:
 
 
 def _span(
-    index: StructureIndex, results: Mapping[str, MethodResult], label: str
+    index: StructureIndex,
+    results: Mapping[str, MethodResult],
+    touched: set[str],
+    label: str,
 ) -> tuple[bool, float, float]:
     """(executed, expected start, expected finish) of a node from the methods that ran."""
+    if label not in touched:
+        return False, 0.0, 0.0
     node = index.nodes[label]
     if isinstance(node, Method):
         result = results.get(label)
@@ -495,7 +503,7 @@ def _span(
     executed = False
     start, finish = float("inf"), float("-inf")
     for child in node.subtasks:
-        ran, child_start, child_finish = _span(index, results, child)
+        ran, child_start, child_finish = _span(index, results, touched, child)
         if ran:
             executed = True
             start = min(start, child_start)
@@ -658,16 +666,23 @@ class _ResourceLevels:
 
 
 def _summarise(
-    structure: Structure,
     index: StructureIndex,
-    results: dict[str, MethodResult],
+    run: _Run,
     promises: Mapping[str, list[Commitment]],
     entries: list[tuple[float, int, str]],
     root: str | None,
 ) -> Evaluation:
+    results = run.results
+    touched = set(run.touched)
+    for label in promises:
+        node = index.nodes.get(label)
+        if node is not None and node.is_nonlocal:
+            index.mark_ancestors(label, touched)
     qualities: dict[str, Distribution] = {}
 
     def quality_of(label: str) -> Distribution:
+        if label not in touched:
+            return _ZERO  # nothing ran at or below it and nothing is promised there
         cached = qualities.get(label)
         if cached is not None:
             return cached
@@ -681,7 +696,7 @@ def _summarise(
             qualities[label] = _ZERO  # guards against cycles in unvalidated input
             children = []
             for child in node.subtasks:
-                executed, start, finish = _span(index, results, child)
+                executed, start, finish = _span(index, results, touched, child)
                 child_node = index.nodes[child]
                 if child_node.is_nonlocal:
                     executed = _committed_quality(index, promises, child).max > 0.0
@@ -697,17 +712,16 @@ def _summarise(
         qualities[label] = value
         return value
 
-    for node in structure.nodes:
-        quality_of(node.label)
+    for label in touched:
+        quality_of(label)
     if root is not None:
         if root not in index.nodes:
             raise EvaluationError(f"root {root!r} is not a node")
-        quality = qualities[root]
+        quality = quality_of(root)
     else:
         quality = _ZERO
-        for node in structure.nodes:
-            if isinstance(node, Task) and node.is_group:
-                quality = quality + qualities[node.label]
+        for group in index.groups:
+            quality = quality + quality_of(group)
     cost = _ZERO
     finish_by_agent: dict[str, Distribution] = {}
     for result in results.values():
@@ -719,13 +733,44 @@ def _summarise(
         finish = finish.maximum(last)
     return Evaluation(
         methods=MappingProxyType(results),
-        node_quality=MappingProxyType(qualities),
+        node_quality=_NodeQualities(qualities, index.nodes),
         quality=quality,
         cost=cost,
         duration=finish + (-start),
         finish=finish,
         start=start,
     )
+
+
+@final
+class _NodeQualities(Mapping[str, Distribution]):
+    """Every node's quality, read-only; nodes nothing touched have quality 0.
+
+    Only the touched nodes are computed, so evaluating a short schedule on a big
+    structure costs what the schedule touches, not the size of the structure.
+    """
+
+    __slots__ = ("_computed", "_nodes")
+
+    def __init__(
+        self, computed: dict[str, Distribution], nodes: Mapping[str, Task | Method]
+    ) -> None:
+        self._computed = computed
+        self._nodes = nodes
+
+    def __getitem__(self, label: str) -> Distribution:
+        value = self._computed.get(label)
+        if value is not None:
+            return value
+        if label in self._nodes:
+            return _ZERO
+        raise KeyError(label)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._nodes)
+
+    def __len__(self) -> int:
+        return len(self._nodes)
 
 
 def _committed_quality(

@@ -360,6 +360,8 @@ class StructureIndex:
         resources: label -> resource.
         into: label -> interrelationships whose target is that label, file order.
         out_of: label -> interrelationships whose source is that label, file order.
+        groups: labels of the task groups, file order.
+        has_limits: whether any interrelationship is a ``limits``.
     """
 
     __slots__ = (
@@ -369,6 +371,8 @@ class StructureIndex:
         "resources",
         "into",
         "out_of",
+        "groups",
+        "has_limits",
         "_timing",
         "_graph_problem",
     )
@@ -396,6 +400,10 @@ class StructureIndex:
         self.out_of: Mapping[str, tuple[Interrelationship, ...]] = {
             k: tuple(v) for k, v in out_of.items()
         }
+        self.groups: tuple[str, ...] = tuple(
+            n.label for n in structure.nodes if isinstance(n, Task) and n.is_group
+        )
+        self.has_limits = any(n.kind is NleKind.LIMITS for n in structure.interrelationships)
         self._timing: dict[str, tuple[float, float]] = {}
         self._graph_problem: str | None | bool = False  # False: not checked yet
 
@@ -445,6 +453,19 @@ class StructureIndex:
     def _children(self, label: str) -> tuple[str, ...]:
         node = self.nodes[label]
         return node.subtasks if isinstance(node, Task) else ()
+
+    def mark_ancestors(self, label: str, marked: set[str]) -> None:
+        """Add ``label`` and every ancestor of it to ``marked`` (stopping where already marked).
+
+        The evaluator marks what a run touches, so it computes qualities only there.
+        """
+        stack = [label]
+        while stack:
+            current = stack.pop()
+            if current in marked:
+                continue
+            marked.add(current)
+            stack.extend(self.parents.get(current, ()))
 
     def window(self, label: str) -> tuple[float, float]:
         """``(effective earliest start, effective deadline)`` of a node.

@@ -330,3 +330,21 @@ def test_an_unvalidated_structure_with_a_dangling_nle_is_refused() -> None:
     )
     with pytest.raises(taems.EvaluationError, match="enables 'e' names an unknown"):
         taems.evaluate(dangling, [("M", 0)])
+
+
+def test_node_quality_covers_every_node_and_is_zero_where_nothing_ran() -> None:
+    structure = taems.loads(
+        task("Root", "q_sum", "Left", "Right")
+        + task("Left", "q_max", "L1", group=False)
+        + task("Right", "q_max", "R1", group=False)
+        + method("L1", 2, 1)
+        + method("R1", 3, 1)
+    )
+    result = taems.evaluate(structure, [("L1", 0)])
+    assert len(result.node_quality) == 5
+    assert set(result.node_quality) == {"Root", "Left", "Right", "L1", "R1"}
+    assert result.node_quality["Right"] == D.point(0.0)
+    assert result.node_quality["R1"] == D.point(0.0)
+    assert result.node_quality["Root"] == D.point(2.0)
+    with pytest.raises(KeyError):
+        result.node_quality["Nowhere"]
