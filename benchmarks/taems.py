@@ -110,6 +110,9 @@ def main(methods: int, seed: int, repeat: int) -> None:
     fresh = [taems.loads(text) for _ in range(repeat)]
     cold = _timed(repeat, lambda: taems.evaluate(fresh.pop(), schedule))
     warm = _timed(repeat, lambda: taems.evaluate(structure, schedule))
+    # What a scheduler does many times: a short candidate schedule on the big structure.
+    short = schedule[:: max(1, len(schedule) // 10)][:10]
+    candidate = _timed(repeat, lambda: [taems.evaluate(structure, short) for _ in range(100)])
     print(f"methods: {methods}, text: {len(text) / 1e6:.1f} MB, best of {repeat} runs")
     for name, (best, cpu) in (
         ("parse (loads, validated)", parse),
@@ -121,6 +124,10 @@ def main(methods: int, seed: int, repeat: int) -> None:
             f"{name:28s} wall {best:.3f} s, cpu {cpu:.3f} s"
             f"  ratio of best to the 1 s target: {best / TARGET_SECONDS:.2f}"
         )
+    print(
+        f"evaluate a 10-method schedule on the same structure: "
+        f"{candidate[0] * 10:.2f} ms wall, {candidate[1] * 10:.2f} ms cpu (best of {repeat}x100)"
+    )
     print(
         f"  E[Q] {result.expected_quality:.1f}  E[C] {result.expected_cost:.1f}"
         f"  E[D] {result.expected_duration:.1f}  finish support {len(result.finish)} points"
