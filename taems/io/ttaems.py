@@ -16,6 +16,9 @@ Where the published grammar is silent, agentrt reads **[agentrt]**:
   (``per_time_click`` is accepted as its old name) or ``duration_independent``.
 * ``spec_attributes``: ``(label X)`` then any ``(name value)`` fields.
 * ``weighting_factor N`` on tasks and methods; ``arrival_time`` on methods too.
+* Defaults for omitted fields: ``qaf`` is ``q_sum``, an outcome's ``density`` is 1
+  and a missing quality/duration/cost distribution is 0 with certainty; a missing
+  density sum or outcome is then reported by validation, not guessed.
 
 :func:`dumps` writes a canonical form (lower-case keywords, fixed field order,
 defaults omitted) so that ``loads(dumps(s)) == s`` for every structure.
