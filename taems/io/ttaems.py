@@ -16,6 +16,9 @@ Where the published grammar is silent, agentrt reads **[agentrt]**:
   (``per_time_click`` is accepted as its old name) or ``duration_independent``.
 * ``spec_attributes``: ``(label X)`` then any ``(name value)`` fields.
 * ``weighting_factor N`` on tasks and methods; ``arrival_time`` on methods too.
+* Defaults for omitted fields: ``qaf`` is ``q_sum``, an outcome's ``density`` is 1
+  and a missing quality/duration/cost distribution is 0 with certainty; a missing
+  density sum or outcome is then reported by validation, not guessed.
 
 :func:`dumps` writes a canonical form (lower-case keywords, fixed field order,
 defaults omitted) so that ``loads(dumps(s)) == s`` for every structure.
@@ -31,7 +34,15 @@ from typing import NoReturn, final
 
 from taems._exceptions import DistributionError, Location, ParseError, StructureError
 from taems.distribution import Distribution
-from taems.io._sexpr import Node, Text, is_quoted, offset_of, read_fast, read_located
+from taems.io._sexpr import (
+    Node,
+    Text,
+    flat_field,
+    is_quoted,
+    offset_of,
+    read_fast,
+    read_located,
+)
 from taems.model import (
     Agent,
     Attributes,
@@ -195,6 +206,9 @@ class _Fields:
         self.values = values
         names = allowed.names
         for item in items:
+            flat = flat_field(item)
+            if flat:
+                item = flat  # the fast tree: a field of atoms only, kept as one string
             if type(item) is list and item and type(item[0]) is str:
                 name = item[0].lower()  # the fast tree: plain lists and strings
             else:
@@ -266,7 +280,7 @@ class _Fields:
         field = self.values[name]
         key: tuple[Node, ...] | None = tuple(field)
         try:
-            cached = self.cache.get(tuple(field))
+            cached = self.cache.get(key) if key is not None else None
         except TypeError:  # a nested list: unhashable, and reported by _distribution
             key, cached = None, None
         if cached is None:
@@ -670,6 +684,7 @@ class _Builder:
     def _attributes(self, name: str, body: list[Node], spec: list[Node]) -> Attributes:
         names = []
         for item in body:
+            item = flat_field(item) or item
             if isinstance(item, list) and item and isinstance(item[0], str):
                 names.append(item[0].lower())
         f = self._fields(name, body, _Allowed("label", *dict.fromkeys(names)), spec)
