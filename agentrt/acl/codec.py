@@ -460,10 +460,13 @@ class _FipaParser:
             at = self.pos
             key = self.word("parameter")
             lower = key.lower()
-            if lower in seen:
+            # FIPA parameter names are case-insensitive; user parameter names
+            # (after the X- prefix) keep their case, so X-r and X-R are distinct.
+            ident = "x-" + key[2:] if lower.startswith("x-") else lower
+            if ident in seen:
                 self.pos = at
                 raise self.error(key, "each parameter at most once")
-            seen.add(lower)
+            seen.add(ident)
             parse = self._PARAMS.get(lower)
             if parse is not None:
                 attr, value = parse(self, lower)

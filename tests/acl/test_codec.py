@@ -172,3 +172,15 @@ def test_deep_nesting_and_non_bytes_are_decode_errors(fmt: Format) -> None:
 def test_control_characters_end_a_fipa_word() -> None:
     with pytest.raises(ACLDecodeError, match="X-bad at byte 14: expected a word"):
         loads(b"(inform :X-bad\x00key x)", format="fipa")
+
+
+def test_user_params_differing_only_in_case_round_trip_in_fipa() -> None:
+    msg = ACLMessage(
+        performative=Performative.INFORM, sender=A, receivers=(B,), user_params={"R": "", "r": "x"}
+    )
+    assert loads(dumps(msg, format="fipa"), format="fipa") == msg
+
+
+def test_a_repeated_user_param_is_refused_in_fipa() -> None:
+    with pytest.raises(ACLDecodeError, match="each parameter at most once"):
+        loads(b'(inform :X-r "a" :X-r "b")', format="fipa")
