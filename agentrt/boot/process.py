@@ -170,5 +170,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
 
 
+def exit_now(code: int) -> None:
+    """End an agent process whose zenoh session is already closed, skipping finalizers.
+
+    zenoh-python 1.10 can panic in a network thread while the interpreter
+    finalizes (seen under load: ``static_init ... AccessError``); every session is
+    closed by now and the output is flushed, so nothing is lost by leaving at once.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_now(main())

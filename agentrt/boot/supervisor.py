@@ -33,7 +33,7 @@ __all__ = ["ProcessSpec", "Supervisor"]
 
 _log = logging.getLogger(__name__)
 
-STOP_GRACE_S: Final = 5.0
+STOP_GRACE_S: Final = 10.0
 """How long a child has to exit after SIGTERM before it is killed."""
 
 

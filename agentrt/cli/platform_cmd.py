@@ -209,6 +209,7 @@ def _boot(args: argparse.Namespace) -> int:
 
 
 def _agent(args: argparse.Namespace) -> int:
-    from agentrt.boot.process import run_agent_command
+    from agentrt.boot.process import exit_now, run_agent_command
 
-    return _run(run_agent_command(args, _settings(args)))
+    exit_now(_run(run_agent_command(args, _settings(args))))
+    return 0  # not reached
