@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from scheduler._adapter import ROOT, view_of
 from scheduler._view import View
 from scheduler.alternatives import Alternative
-from scheduler.construction import Window, place
+from scheduler.construction import Window, place, precedences
 from scheduler.criteria import Criteria
 from scheduler.rating import UNACCEPTABLE, rate
 from scheduler.result import Element, Schedule, ScheduleResult, ScheduleStatus
@@ -146,7 +146,12 @@ class Run:
         return ratings[0] > ratings[1]
 
     def improve(self, timer: Timer) -> None:
-        """Move single methods of the best small schedules while that helps."""
+        """Move single methods of the best small schedules while that helps.
+
+        A move that would break a hard precedence (an enabler before what it
+        enables, a ``q_seq_*`` task's children in listed order) is not tried, so
+        the pass refines an order inside the rules construction follows.
+        """
         ranked = self._ranked()
         allowed = min(IMPROVE_TRIALS, IMPROVE_WORK // max(1, len(self.structure.nodes)))
         trials = 0
@@ -155,12 +160,13 @@ class Run:
             if not 1 < len(sequence) <= IMPROVE_AT_MOST:
                 continue
             chosen = frozenset(sequence)
+            after = precedences(self.view, sequence)
             improved = True
             while improved:
                 improved = False
                 for i in range(len(sequence)):
                     for j in range(len(sequence)):
-                        if i == j:
+                        if i == j or not _movable(sequence, i, j, after):
                             continue
                         if timer.expired() or trials >= allowed:
                             return
@@ -207,6 +213,19 @@ class Run:
         else:
             status = ScheduleStatus.SOLVED
         return ScheduleResult(status=status, ranked=ranked)
+
+
+def _movable(sequence: Sequence[str], i: int, j: int, after: Mapping[str, set[str]]) -> bool:
+    """Whether moving ``sequence[i]`` to position ``j`` keeps every precedence in ``after``.
+
+    The move changes only the order of the moved method and those it passes over,
+    so only those pairs are checked; a precedence the sequence already breaks (a
+    cycle of enables) does not forbid other moves.
+    """
+    moved = sequence[i]
+    if j > i:
+        return not any(p in after[moved] for p in sequence[i + 1 : j + 1])
+    return not any(moved in after[p] for p in sequence[j:i])
 
 
 def windows(

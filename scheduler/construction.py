@@ -27,7 +27,7 @@ from itertools import pairwise
 from scheduler._view import Effect, EffectView, View
 from scheduler.result import Element
 
-__all__ = ["Window", "construct", "order", "place"]
+__all__ = ["Window", "construct", "order", "place", "precedences"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,6 +69,32 @@ def construct(
                  promises=promises, obligations=obligations, done=done)
 
 
+def precedences(view: View, todo: Iterable[str]) -> dict[str, set[str]]:
+    """The hard precedences among ``todo``: each label -> the labels that must follow it.
+
+    An enabler comes before what it enables (else the target runs unenabled), and
+    the children of a ``q_seq_*`` task come in listed order (else the task earns 0,
+    ``TAEMS.md`` section 2). Every order the scheduler builds or tries keeps these,
+    except where enables form a cycle and no order can.
+    """
+    members = set(todo)
+    after: dict[str, set[str]] = {m: set() for m in members}
+    for effect in view.effects:
+        if effect.kind is Effect.ENABLES and effect.target in members:
+            for source in _scheduled_under(view, effect.source, members):
+                if source != effect.target:
+                    after[source].add(effect.target)
+    for task in view.tasks.values():
+        if not task.sequential:
+            continue
+        groups = [_scheduled_under(view, child, members) for child in task.children]
+        groups = [g for g in groups if g]
+        for earlier, later in pairwise(groups):
+            for before in earlier:
+                after[before].update(later)
+    return after
+
+
 def order(
     view: View,
     todo: Sequence[str],
@@ -77,22 +103,16 @@ def order(
 ) -> list[str]:
     """The heuristic order of ``todo`` (see the module docstring)."""
     members = set(todo)
-    successors: dict[str, set[str]] = {m: set() for m in todo}
+    successors = precedences(view, todo)
     indegree: dict[str, int] = dict.fromkeys(todo, 0)
-
-    def add(before: str, after: str) -> None:
-        if after not in successors[before]:
-            successors[before].add(after)
-            indegree[after] += 1
+    for later in successors.values():
+        for label in later:
+            indegree[label] += 1
 
     soft: list[tuple[str, str]] = []
     for effect in view.effects:
         sources = _scheduled_under(view, effect.source, members)
-        if effect.kind is Effect.ENABLES:
-            for source in sources:
-                if effect.target in members and source != effect.target:
-                    add(source, effect.target)
-        elif effect.kind is Effect.FACILITATES:
+        if effect.kind is Effect.FACILITATES:
             soft.extend((s, effect.target) for s in sources if effect.target in members)
         elif effect.kind in (Effect.HINDERS, Effect.DISABLES):
             soft.extend((effect.target, s) for s in sources if effect.target in members)
@@ -105,18 +125,14 @@ def order(
                     if use.kind is Effect.CONSUMES and use.target == effect.target:
                         if use.source in members and use.source != effect.source:
                             soft.append((effect.source, use.source))
-    for task in view.tasks.values():
-        if not task.sequential:
-            continue
-        groups = [_scheduled_under(view, child, members) for child in task.children]
-        groups = [g for g in groups if g]
-        for earlier, later in pairwise(groups):
-            for before in earlier:
-                for after in later:
-                    add(before, after)
     for before, after in soft:
-        if before != after and not _reaches(successors, after, before):
-            add(before, after)
+        if (
+            before != after
+            and after not in successors[before]
+            and not _reaches(successors, after, before)
+        ):
+            successors[before].add(after)
+            indegree[after] += 1
 
     def key(label: str) -> tuple[float, float, int]:
         method = view.methods[label]

@@ -9,11 +9,12 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import taems
 from scheduler import Criteria, Element, schedule
+from tests.scheduler.structures import group, method
 from tests.scheduler.validator import problems
 from tests.taems.corpus import Case, cases
 
@@ -78,6 +79,8 @@ def test_the_benchmark_runs_and_prints_its_figures(
 
 @settings(max_examples=25, deadline=None)
 @given(size=st.integers(min_value=1, max_value=14), seed=st.integers(0, 10_000))
+@example(size=11, seed=1)  # the improvement pass once broke a q_seq order here
+@example(size=11, seed=552)  # an uncertain duration puts an expected finish past a deadline
 def test_every_ranked_schedule_is_a_timeline_and_the_ranking_is_sorted(
     benchmark: ModuleType, size: int, seed: int
 ) -> None:
@@ -118,3 +121,33 @@ def test_the_validator_catches_broken_schedules() -> None:
     for message, elements in broken.items():
         bad = dataclasses.replace(best, elements=tuple(Element(*e) for e in elements))
         assert any(message in p for p in problems(police, bad, agent="Police-A")), message
+
+
+def test_the_validator_flags_deadline_misses_only_when_they_are_sure() -> None:
+    # Slow takes 1 or 3 (expected 2); Late takes 2 and is due by 4; Sure takes 1, due by 1.
+    structure = taems.loads(
+        group("q_sum", "Slow", "Late", "Sure")
+        + "(spec_method (label Slow) (agent A) (outcomes"
+        " (short (density 0.5) (quality_distribution 1 1) (duration_distribution 1 1)"
+        " (cost_distribution 1 1))"
+        " (long (density 0.5) (quality_distribution 1 1) (duration_distribution 3 1)"
+        " (cost_distribution 1 1))))\n"
+        + method("Late", 1, 2, extra="(deadline 4)")
+        + method("Sure", 1, 1, extra="(deadline 1)"),
+        file="<test>",
+    )
+    best = schedule(structure, QUALITY).best
+    assert best is not None
+
+    def check(*elements: tuple[str, float, float]) -> list[str]:
+        timed = tuple(Element(*e) for e in elements)
+        return problems(structure, dataclasses.replace(best, elements=timed), agent=None)
+
+    # Certain times: the reported finish is the finish.
+    assert check(("Sure", 0.0, 1.0)) == []
+    assert any("after its deadline 1" in p for p in check(("Sure", 1.0, 2.0)))
+    # Expected finish 4.5 after the deadline, but when Slow is short Late ends at 3.
+    assert check(("Slow", 0.0, 2.0), ("Late", 2.5, 4.5)) == []
+    # Even at best (Slow short) Sure cannot start before 1, so it misses for sure.
+    late = check(("Slow", 0.0, 2.0), ("Sure", 2.0, 3.0))
+    assert any("at best, after its deadline 1" in p for p in late)

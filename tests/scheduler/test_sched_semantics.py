@@ -9,6 +9,7 @@ import pytest
 import taems
 from scheduler import Criteria, ScheduleStatus, exhaustive_schedule, schedule
 from tests.scheduler.structures import group, load, method, nle, task
+from tests.scheduler.validator import problems
 
 QUALITY = Criteria(quality=1.0)
 THRIFTY = Criteria(quality=0.2, cost=0.8)
@@ -67,6 +68,24 @@ def test_q_seq_runs_children_in_listed_order_even_against_deadlines() -> None:
     assert result.best.quality == 2.0
 
 
+def test_improving_an_order_never_breaks_a_q_seq_order() -> None:
+    # First hinders Second badly, so running Second first would be much shorter; but
+    # then Seq earns 0, and the scheduler must not offer that as a schedule.
+    text = (
+        group("q_sum", "Seq", "Other")
+        + task("Seq", "q_seq_sum", "First", "Second")
+        + method("First", 1, 1)
+        + method("Second", 1, 2)
+        + method("Other", 4, 1)
+        + nle("hinders", "First", "Second", "(quality_power 0 1) (duration_power 5 1)")
+    )
+    structure = load(text)
+    result = schedule(structure, Criteria(quality=0.3, duration=0.7))
+    both = [s.methods for s in result.ranked if {"First", "Second"} <= set(s.methods)]
+    assert both and all(m.index("First") < m.index("Second") for m in both)
+    assert all(problems(structure, s, agent=None) == [] for s in result.ranked)
+
+
 def test_weighting_factor_scales_a_child_in_the_choice() -> None:
     text = (
         group("q_max", "Heavy", "Light")
@@ -90,6 +109,23 @@ def test_enables_schedules_the_enabler_first_even_outside_the_choice() -> None:
         + nle("enables", "Source", "Target")
     )
     assert best_methods(text) == ("Source", "Target")
+
+
+def test_improving_an_order_never_runs_a_method_before_its_enabler() -> None:
+    # Source hinders Target badly, so running Target first would be much shorter; but
+    # Target would run unenabled and earn 0.
+    text = (
+        group("q_sum", "Target", "Source")
+        + method("Source", 1, 1)
+        + method("Target", 3, 2)
+        + nle("enables", "Source", "Target")
+        + nle("hinders", "Source", "Target", "(quality_power 0 1) (duration_power 5 1)")
+    )
+    structure = load(text)
+    result = schedule(structure, Criteria(quality=0.2, duration=0.8))
+    both = [s.methods for s in result.ranked if {"Source", "Target"} <= set(s.methods)]
+    assert both and all(m.index("Source") < m.index("Target") for m in both)
+    assert all(problems(structure, s, agent=None) == [] for s in result.ranked)
 
 
 def test_disables_puts_the_target_before_its_source() -> None:

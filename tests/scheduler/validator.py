@@ -22,6 +22,13 @@ def problems(
     seen: set[str] = set()
     spans: dict[str, tuple[float, float]] = {}
     previous_finish = now
+    # While every duration so far is certain, the reported (expected) times are the
+    # times; after that they are averages, and a method finishing after its deadline
+    # in expectation may still make it in some outcomes (it then earns quality with
+    # that probability, TAEMS.md section 4). So a miss is then flagged only when even
+    # the best case, every duration at its shortest, finishes too late.
+    certain = True
+    earliest_finish = now
     for element in schedule.elements:
         label = element.method
         method = index.methods.get(label)
@@ -36,8 +43,20 @@ def problems(
         est, deadline = index.window(label)
         if element.start + EPSILON < max(est, now):
             found.append(f"{label}: starts at {element.start} before {max(est, now)}")
-        if element.finish > deadline + EPSILON:
-            found.append(f"{label}: finishes at {element.finish} after its deadline {deadline}")
+        shortest = method.duration.min * _best_speedup(structure, label)
+        certain = certain and method.duration.is_point and shortest == method.duration.min
+        certain = certain and not _may_lengthen(structure, label)
+        earliest_finish = max(earliest_finish, est, now) + shortest
+        if certain:
+            earliest_finish = element.finish
+            if element.finish > deadline + EPSILON:
+                found.append(
+                    f"{label}: finishes at {element.finish} after its deadline {deadline}"
+                )
+        elif earliest_finish > deadline + EPSILON:
+            found.append(
+                f"{label}: finishes at {earliest_finish} at best, after its deadline {deadline}"
+            )
         if element.start + EPSILON < previous_finish:
             found.append(f"{label}: starts at {element.start} while another method runs")
         if element.finish + EPSILON < element.start:
@@ -59,6 +78,25 @@ def problems(
                 if after[0] + EPSILON < before[1]:
                     found.append(f"{node.label}: children out of their listed order")
     return found
+
+
+def _best_speedup(structure: taems.Structure, label: str) -> float:
+    """The smallest factor facilitation can apply to ``label``'s duration."""
+    factor = 1.0
+    for nle in structure.interrelationships:
+        if nle.kind is taems.NleKind.FACILITATES and nle.target == label:
+            power = nle.duration_power.max if nle.duration_power is not None else 0.0
+            factor *= max(0.0, 1.0 - power)
+    return factor
+
+
+def _may_lengthen(structure: taems.Structure, label: str) -> bool:
+    """Whether an NLE may stretch ``label``'s duration by an amount that depends on others."""
+    lengthening = {taems.NleKind.HINDERS, taems.NleKind.LIMITS}
+    return any(
+        nle.kind in lengthening and nle.target == label and nle.duration_power is not None
+        for nle in structure.interrelationships
+    )
 
 
 def _span(
