@@ -30,8 +30,9 @@ from __future__ import annotations
 
 import base64
 import binascii
+import functools
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from datetime import UTC, datetime
 from typing import Literal
 
@@ -98,29 +99,67 @@ def loads(data: bytes, format: Format = "json") -> ACLMessage:
 
 
 # --------------------------------------------------------------------------- JSON
+#
+# The JSON codec is the hot path of cross-process messaging, so it avoids work
+# that does not change its result: one shared encoder and decoder instead of one
+# per call, a lookup table for performatives, memoised AID parsing, and a
+# positional constructor call. Every check of the original reader is kept, in
+# the same order, with the same error messages; bytes that the fast path cannot
+# decode go through ``json.loads`` itself, so the accepted inputs and the error
+# text are exactly those of the standard library.
+
+_ENCODE = json.JSONEncoder(ensure_ascii=False, separators=(",", ":")).encode
+_quote: Callable[[str], str] = json.encoder.py_encode_basestring
+_quote = getattr(json.encoder, "c_encode_basestring", None) or _quote  # the C version
+_TEXT_ATTRS: tuple[str, ...] = tuple(attr for attr, _ in _TEXT_FIELDS)
+_NO_PARAMS: Mapping[str, str] = ACLMessage(Performative.INFORM).user_params
+_DECODE = json.JSONDecoder().decode
+_PERFORMATIVES: dict[str, Performative] = {p.value: p for p in Performative}
+_AID_CACHE_SIZE = 4096
+
+
+@functools.lru_cache(maxsize=_AID_CACHE_SIZE)
+def _parse_aid(text: str) -> AID:
+    """``AID.parse`` memoised: AIDs are immutable values, so sharing them is safe.
+
+    A name that does not parse raises ``ValueError`` every time (errors are not
+    cached). The cache is bounded, so untrusted names cannot grow memory.
+    """
+    return AID.parse(text)
 
 
 def _json_dumps(msg: ACLMessage) -> bytes:
-    obj: dict[str, object] = {"v": JSON_VERSION, "performative": msg.performative.value}
+    # Built by hand in the key order and with the separators json.dumps(obj,
+    # ensure_ascii=False, separators=(",", ":")) would use, so the bytes are
+    # the same; every string goes through the json module's own escaping.
+    out = ['{"v":1,"performative":"', msg.performative.value, '"']
     if msg.sender is not None:
-        obj["sender"] = str(msg.sender)
-    obj["receivers"] = [str(a) for a in msg.receivers]
+        out += (',"sender":', _quote(str(msg.sender)))
+    out.append(',"receivers":')
+    out.append(_quote_list(msg.receivers))
     if msg.reply_to:
-        obj["reply_to"] = [str(a) for a in msg.reply_to]
+        out += (',"reply_to":', _quote_list(msg.reply_to))
     content = msg.content
     if isinstance(content, str):
-        obj["content"] = content
+        out += (',"content":', _quote(content))
     elif content is not None:
-        obj["content_b64"] = base64.b64encode(content).decode("ascii")
+        out += (',"content_b64":"', base64.b64encode(content).decode("ascii"), '"')
     for attr, _ in _TEXT_FIELDS:
         value = getattr(msg, attr)
         if value is not None:
-            obj[attr] = value
+            out += (',"', attr, '":', _quote(value))
     if msg.reply_by is not None:
-        obj["reply_by"] = msg.reply_by.isoformat()
+        out += (',"reply_by":', _quote(msg.reply_by.isoformat()))
     if msg.user_params:
-        obj["user_params"] = dict(msg.user_params)
-    return json.dumps(obj, ensure_ascii=False, separators=(",", ":")).encode("utf-8")
+        out += (',"user_params":', _ENCODE(dict(msg.user_params)))
+    out.append("}")
+    return "".join(out).encode("utf-8")
+
+
+def _quote_list(aids: tuple[AID, ...]) -> str:
+    if len(aids) == 1:
+        return "[" + _quote(str(aids[0])) + "]"
+    return "[" + ",".join([_quote(str(a)) for a in aids]) + "]"
 
 
 _JSON_KEYS = frozenset(
@@ -140,72 +179,100 @@ def _json_error(field: str, expected: str, got: object) -> ACLDecodeError:
 
 
 def _json_aid(field: str, value: object) -> AID:
-    if not isinstance(value, str):
+    if type(value) is not str:
         raise _json_error(field, "an agent name 'name@platform'", value)
     try:
-        return AID.parse(value)
+        return _parse_aid(value)
     except ValueError:
         raise _json_error(field, "an agent name 'name@platform'", value) from None
 
 
 def _json_aids(field: str, value: object) -> tuple[AID, ...]:
-    if not isinstance(value, list):
+    if type(value) is not list:
         raise _json_error(field, "a list of agent names", value)
+    if len(value) == 1:  # the common case: one receiver
+        return (_json_aid(f"{field}[0]", value[0]),)
     return tuple(_json_aid(f"{field}[{i}]", item) for i, item in enumerate(value))
 
 
-def _json_loads(data: bytes) -> ACLMessage:
+def _json_object(data: bytes) -> object:
+    """The JSON value in ``data``; ``json.loads`` semantics and errors, UTF-8 first."""
     try:
-        obj = json.loads(data)
+        return _DECODE(data.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        pass  # let json.loads decide (other encodings, BOM) and word the error
+    try:
+        return json.loads(data)
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise _json_error("message", "a UTF-8 JSON object", f"{data[:40]!r} ({exc})") from None
-    if not isinstance(obj, dict):
+
+
+def _json_loads(data: bytes) -> ACLMessage:
+    obj = _json_object(data)
+    if type(obj) is not dict:
         raise _json_error("message", "a JSON object", obj)
     version = obj.get("v")
     if version != JSON_VERSION:
         raise _json_error("v", f"version {JSON_VERSION}", version)
-    unknown = sorted(set(obj) - _JSON_KEYS)
-    if unknown:
+    if not _JSON_KEYS.issuperset(obj):
+        unknown = sorted(set(obj) - _JSON_KEYS)
         raise _json_error(unknown[0], "a known parameter", unknown[0])
-    try:
-        performative = Performative(str(obj.get("performative")))
-    except ValueError:
-        raise _json_error("performative", "a FIPA performative", obj.get("performative")) from None
-    fields: dict[str, object] = {"performative": performative}
-    if "sender" in obj:
-        fields["sender"] = _json_aid("sender", obj["sender"])
-    fields["receivers"] = _json_aids("receivers", obj.get("receivers", []))
-    if "reply_to" in obj:
-        fields["reply_to"] = _json_aids("reply_to", obj["reply_to"])
-    if "content" in obj and "content_b64" in obj:
-        raise _json_error("content_b64", "only one of content and content_b64", "both")
+    name = obj.get("performative")
+    performative = _PERFORMATIVES.get(name) if type(name) is str else None
+    if performative is None:
+        try:
+            performative = Performative(str(name))
+        except ValueError:
+            raise _json_error("performative", "a FIPA performative", name) from None
+    get = obj.get
+    sender = _json_aid("sender", obj["sender"]) if "sender" in obj else None
+    receivers = _json_aids("receivers", get("receivers", []))
+    reply_to = _json_aids("reply_to", obj["reply_to"]) if "reply_to" in obj else ()
+    content: str | bytes | None = None
     if "content" in obj:
-        if not isinstance(obj["content"], str):
-            raise _json_error("content", "a string", obj["content"])
-        fields["content"] = obj["content"]
-    if "content_b64" in obj:
+        if "content_b64" in obj:
+            raise _json_error("content_b64", "only one of content and content_b64", "both")
+        content = obj["content"]
+        if type(content) is not str:
+            raise _json_error("content", "a string", content)
+    elif "content_b64" in obj:
         raw = obj["content_b64"]
-        if not isinstance(raw, str):
+        if type(raw) is not str:
             raise _json_error("content_b64", "a base64 string", raw)
         try:
-            fields["content"] = base64.b64decode(raw, validate=True)
+            content = base64.b64decode(raw, validate=True)
         except (binascii.Error, ValueError):
             raise _json_error("content_b64", "a base64 string", raw) from None
-    for attr, _ in _TEXT_FIELDS:
-        if attr in obj:
-            if not isinstance(obj[attr], str):
-                raise _json_error(attr, "a string", obj[attr])
-            fields[attr] = obj[attr]
-    if "reply_by" in obj:
-        fields["reply_by"] = _json_datetime(obj["reply_by"])
+    texts = [get(attr) for attr in _TEXT_ATTRS]
+    for attr, value in zip(_TEXT_ATTRS, texts, strict=True):
+        if type(value) is not str and (value is not None or attr in obj):
+            raise _json_error(attr, "a string", value)
+    reply_with, in_reply_to, language, encoding, ontology, protocol, conversation_id = texts
+    reply_by = _json_datetime(obj["reply_by"]) if "reply_by" in obj else None
     if "user_params" in obj:
         params = obj["user_params"]
-        if not isinstance(params, dict) or not all(
-            isinstance(k, str) and isinstance(v, str) for k, v in params.items()
+        if type(params) is not dict or not all(
+            type(k) is str and type(v) is str for k, v in params.items()
         ):
             raise _json_error("user_params", "an object of strings", params)
-        fields["user_params"] = params
-    return ACLMessage(**fields)  # type: ignore[arg-type]
+    else:
+        params = _NO_PARAMS
+    return ACLMessage(
+        performative,
+        sender,
+        receivers,
+        reply_to,
+        content,
+        language,
+        encoding,
+        ontology,
+        protocol,
+        conversation_id,
+        reply_with,
+        in_reply_to,
+        reply_by,
+        params,
+    )
 
 
 def _json_datetime(value: object) -> datetime:

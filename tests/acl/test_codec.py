@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import base64
+import json
 from datetime import UTC, datetime
 
 import pytest
@@ -22,6 +24,56 @@ from tests.acl.strategies import messages
 
 A = AID("a", "p")
 B = AID("b", "p")
+
+
+def _reference_json(msg: ACLMessage) -> bytes:
+    """The wire format as its definition states it, built the slow, obvious way."""
+    obj: dict[str, object] = {"v": JSON_VERSION, "performative": msg.performative.value}
+    if msg.sender is not None:
+        obj["sender"] = str(msg.sender)
+    obj["receivers"] = [str(a) for a in msg.receivers]
+    if msg.reply_to:
+        obj["reply_to"] = [str(a) for a in msg.reply_to]
+    if isinstance(msg.content, str):
+        obj["content"] = msg.content
+    elif msg.content is not None:
+        obj["content_b64"] = base64.b64encode(msg.content).decode("ascii")
+    for attr in (
+        "reply_with",
+        "in_reply_to",
+        "language",
+        "encoding",
+        "ontology",
+        "protocol",
+        "conversation_id",
+    ):
+        if getattr(msg, attr) is not None:
+            obj[attr] = getattr(msg, attr)
+    if msg.reply_by is not None:
+        obj["reply_by"] = msg.reply_by.isoformat()
+    if msg.user_params:
+        obj["user_params"] = dict(msg.user_params)
+    return json.dumps(obj, ensure_ascii=False, separators=(",", ":")).encode("utf-8")
+
+
+@settings(deadline=None)
+@given(messages)
+def test_json_writes_exactly_the_bytes_of_its_definition(msg: ACLMessage) -> None:
+    assert dumps(msg) == _reference_json(msg)
+
+
+def test_json_reads_what_json_loads_reads_beyond_plain_utf8() -> None:
+    text = dumps(ACLMessage(Performative.INFORM, receivers=(B,), content="h\u00e9")).decode()
+    for data in (text.encode("utf-8-sig"), text.encode("utf-16")):
+        assert loads(data) == ACLMessage(Performative.INFORM, receivers=(B,), content="h\u00e9")
+
+
+def test_a_bad_agent_name_is_refused_every_time_it_arrives() -> None:
+    data = b'{"v":1,"performative":"inform","receivers":["a(b@p"]}'
+    for _ in range(2):  # parsed names are memoised; refusals must not be
+        with pytest.raises(ACLDecodeError) as info:
+            loads(data)
+        assert info.value.field == "receivers[0]"
 
 
 @settings(deadline=None)  # a loaded CI machine must not fail on time
@@ -92,6 +144,13 @@ def test_json_is_versioned() -> None:
         (b'{"v":1,"performative":"inform","user_params":{"a":1}}', "user_params", "an object"),
         (b'{"v":1,"performative":"inform","colour":"red"}', "colour", "a known parameter"),
         (b'{"v":1,"performative":"inform","protocol":["x"]}', "protocol", "a string"),
+        (b'{"v":1,"performative":"inform","protocol":null}', "protocol", "a string"),
+        (b'{"v":1,"performative":"inform","sender":null}', "sender", "an agent name"),
+        (b'{"v":1,"performative":"inform","receivers":"b@p"}', "receivers", "a list"),
+        (b'{"v":1,"performative":"inform","reply_to":["b@p",1]}', "reply_to[1]", "an agent"),
+        (b'{"v":1,"performative":7}', "performative", "a FIPA performative"),
+        (b'{"v":1,"performative":"inform","content":"a","content_b64":""}', "content_b64", "only"),
+        (b'{"v":"1","performative":"inform"}', "v", "version 1"),
     ],
 )
 def test_json_errors_name_field_and_expectation(data: bytes, field: str, expected: str) -> None:
