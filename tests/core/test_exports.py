@@ -28,7 +28,7 @@ EXPECTED = {
         "AMSEntry", "AMSEvent", "AMSEventKind", "AgentNameInUseError", "ClosedResourceError",
         "DFEntry", "Deliver", "EndOfStream", "InMemoryTransport", "InMemoryWhitePages",
         "InMemoryYellowPages", "Service", "Subscription", "SubscriptionStats", "Transport",
-        "TransportClosedError", "WhitePages", "YellowPages", "undeliverable",
+        "TransportClosedError", "WhitePages", "YellowPages", "ZenohTransport", "undeliverable",
     },
 }  # fmt: skip
 
