@@ -95,3 +95,29 @@ async def test_a_handler_consumes_on_the_loop_and_survives_its_own_errors() -> N
 async def test_capacity_must_be_positive() -> None:
     with pytest.raises(ValueError, match="at least 1"):
         LoopBridge(asyncio.get_running_loop(), 0)
+
+
+async def test_a_burst_from_a_thread_costs_one_loop_wake_up(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    loop = asyncio.get_running_loop()
+    wake_ups = 0
+    schedule = loop.call_soon_threadsafe
+
+    def counting(callback: object, *args: object) -> asyncio.Handle:
+        nonlocal wake_ups
+        wake_ups += 1
+        return schedule(callback, *args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(loop, "call_soon_threadsafe", counting)
+    bridge: LoopBridge[int] = LoopBridge(loop, 1000)
+    # The loop does not run while the thread pushes, so the burst is one hand-over.
+    thread = threading.Thread(target=push_all, args=(bridge, 500))
+    thread.start()
+    thread.join()
+    assert wake_ups == 1
+    assert [await bridge.get() for _ in range(500)] == list(range(500))
+    await asyncio.sleep(0)  # one loop pass: the scheduled hand-over runs (finding nothing)
+    bridge.push(500)  # after the hand-over, the next item wakes the loop again
+    assert wake_ups == 2
+    assert await bridge.get() == 500
