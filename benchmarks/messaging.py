@@ -1,3 +1,5 @@
+# mypy: disallow-untyped-calls=False
+# (zenoh-python 1.10's stubs leave undeclare()/close() unannotated.)
 """Messaging benchmark: raw zenoh-python versus agentrt ACL, two OS processes.
 
 Prints, in one run, the round-trip time (median, p99) and one-way throughput of
@@ -23,6 +25,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Coroutine, Sequence
+from importlib.util import find_spec
 from pathlib import Path
 from typing import TypeVar
 
@@ -39,6 +42,7 @@ from agentrt import (  # noqa: E402
     OneShotBehaviour,
     Performative,
 )
+from agentrt.transport import event_loop  # noqa: E402
 from agentrt.transport.zenoh_bridge import LoopBridge  # noqa: E402
 from agentrt.transport.zenoh_config import ZenohSettings, open_session  # noqa: E402
 from agentrt.transport.zenoh_transport import ZenohTransport  # noqa: E402
@@ -54,20 +58,12 @@ SPADE_MSGS_PER_S = 2_700
 
 
 def run_loop(coro: Coroutine[object, object, T], loop: str) -> T:
-    """Run ``coro`` on the standard asyncio loop or on uvloop's."""
-    if loop == "uvloop":
-        import uvloop
-
-        return uvloop.run(coro)
-    return asyncio.run(coro)
+    """Run ``coro`` on the standard asyncio loop or on uvloop's (as agentrt's ``run`` does)."""
+    return event_loop.run(coro, "uvloop" if loop == "uvloop" else "asyncio")
 
 
 def uvloop_available() -> bool:
-    try:
-        import uvloop  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    return find_spec("uvloop") is not None
 
 
 def free_port() -> int:
@@ -302,8 +298,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     results: dict[str, dict[str, float]] = {}
     results["raw zenoh-python, blocking recv"] = raw_run(False, args.round_trips, args.messages)
     results["raw zenoh-python, asyncio hand-off"] = raw_run(True, args.round_trips, args.messages)
-    results["agentrt ACL, two agent processes"] = asyncio.run(
-        acl_run(args.round_trips, args.messages)
+    results["agentrt ACL, two agent processes"] = run_loop(
+        acl_run(args.round_trips, args.messages), "asyncio"
     )
     if uvloop_available():  # measured to weigh proposing uvloop as a dependency
         results["raw zenoh-python, uvloop hand-off"] = raw_run(

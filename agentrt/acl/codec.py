@@ -109,11 +109,11 @@ def loads(data: bytes, format: Format = "json") -> ACLMessage:
 # text are exactly those of the standard library.
 
 _ENCODE = json.JSONEncoder(ensure_ascii=False, separators=(",", ":")).encode
-_quote: Callable[[str], str] = json.encoder.py_encode_basestring
-_quote = getattr(json.encoder, "c_encode_basestring", None) or _quote  # the C version
+_quote: Callable[[str], str] = json.encoder.encode_basestring  # as ensure_ascii=False escapes
 _TEXT_ATTRS: tuple[str, ...] = tuple(attr for attr, _ in _TEXT_FIELDS)
 _NO_PARAMS: Mapping[str, str] = ACLMessage(Performative.INFORM).user_params
-_DECODE = json.JSONDecoder().decode
+# The decoder's own scanner (set in JSONDecoder.__init__; typeshed omits it).
+_SCAN: Callable[[str, int], tuple[object, int]] = json.JSONDecoder().scan_once  # type: ignore[attr-defined]
 _PERFORMATIVES: dict[str, Performative] = {p.value: p for p in Performative}
 _AID_CACHE_SIZE = 4096
 
@@ -196,11 +196,19 @@ def _json_aids(field: str, value: object) -> tuple[AID, ...]:
 
 
 def _json_object(data: bytes) -> object:
-    """The JSON value in ``data``; ``json.loads`` semantics and errors, UTF-8 first."""
+    """The JSON value in ``data``; ``json.loads`` semantics and errors, UTF-8 first.
+
+    The fast path scans UTF-8 text that is exactly one JSON value (what
+    :func:`dumps` writes); anything else (surrounding whitespace, another
+    encoding, a BOM, an error) is left to ``json.loads``, which decides.
+    """
     try:
-        return _DECODE(data.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
-        pass  # let json.loads decide (other encodings, BOM) and word the error
+        text = data.decode("utf-8")
+        value, end = _SCAN(text, 0)
+        if end == len(text):
+            return value
+    except (UnicodeDecodeError, StopIteration, ValueError, RecursionError):
+        pass  # let json.loads decide and word the error
     try:
         return json.loads(data)
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:

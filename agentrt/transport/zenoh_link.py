@@ -451,9 +451,9 @@ class PresenceStream:
         await self._stream.aclose()
 
 
+_DELETE: Final = zenoh.SampleKind.DELETE
+
+
 def _raw(sample: zenoh.Sample) -> RawSample:
-    return RawSample(
-        key=str(sample.key_expr),
-        payload=sample.payload.to_bytes(),
-        deleted=sample.kind == zenoh.SampleKind.DELETE,
-    )
+    # Runs on zenoh's callback thread, once per sample, holding the GIL: keep it short.
+    return RawSample(str(sample.key_expr), sample.payload.to_bytes(), sample.kind == _DELETE)
