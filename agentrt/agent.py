@@ -237,16 +237,19 @@ class Agent:
         """
         transport = self._require_transport()
         me = self._aid
-        if msg.sender is None:
-            msg = msg.with_sender(me)
         receivers = msg.receivers
         if not receivers:
             raise ValueError("send: the message has no receivers")
+        # At most one new message per send: the fill-in is on every message's path.
         for receiver in receivers:
             if receiver.platform is None:
                 platform = me.platform or ""
-                msg = msg.replace(receivers=tuple(r.with_platform(platform) for r in receivers))
+                qualified = tuple(r.with_platform(platform) for r in receivers)
+                msg = msg.replace(sender=msg.sender or me, receivers=qualified)
                 break
+        else:
+            if msg.sender is None:
+                msg = msg.with_sender(me)
         missing = await transport.send(msg)
         for receiver in missing:
             self.log.warning("no such agent", receiver=str(receiver))

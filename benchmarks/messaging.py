@@ -430,11 +430,9 @@ class Driver(OneShotBehaviour):
         await self.send(
             ACLMessage(Performative.QUERY_IF, receivers=(echo,), content=str(self.messages))
         )
-        # The sender is set here so that the flood measures the transport, not the
-        # core filling in the same sender on every copy.
+        # No sender: the core fills it in on every send, as for any agent's message.
         flood = ACLMessage(
             Performative.INFORM,
-            sender=self.agent.aid,
             receivers=(echo,),
             content=content,
             conversation_id="flood",

@@ -155,6 +155,29 @@ async def test_send_fills_sender_and_qualifies_bare_receivers(container: Contain
     ]
 
 
+async def test_send_keeps_a_given_sender_and_qualifies_only_bare_receivers(
+    container: Container,
+) -> None:
+    sinks = [Collector(), Collector()]
+    await container.start(Host("sink1", sinks[0]))
+    await container.start(Host("sink2", sinks[1]))
+    on_behalf = AID("boss", "test")
+
+    async def talk(b: Behaviour) -> None:
+        to = (AID("sink1", "test"), AID("sink2"))
+        await b.send(ACLMessage(Performative.INFORM, sender=on_behalf, receivers=to))
+        await b.send(ACLMessage(Performative.INFORM, receivers=(AID("sink1", "test"),)))
+
+    await container.start(Host("talker", Call(talk)))
+    await container.clock.sleep(1.0)
+    both = (AID("sink1", "test"), AID("sink2", "test"))
+    assert [(m.sender, m.receivers) for m in sinks[0].got] == [
+        (on_behalf, both),
+        (AID("talker", "test"), (AID("sink1", "test"),)),
+    ]
+    assert [(m.sender, m.receivers) for m in sinks[1].got] == [(on_behalf, both)]
+
+
 async def test_a_message_to_nobody_comes_back_as_failure(container: Container) -> None:
     replies: list[ACLMessage] = []
 
