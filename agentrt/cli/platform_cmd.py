@@ -15,10 +15,13 @@ import os
 import sys
 from collections.abc import Coroutine
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from agentrt.acl.performative import Performative
 from agentrt.cli import Commands
-from agentrt.transport.zenoh_config import ZenohSettings
+
+if TYPE_CHECKING:  # imported where used: building the parser must not load zenoh
+    from agentrt.transport.zenoh_config import ZenohSettings
 
 __all__ = ["register"]
 
@@ -108,6 +111,8 @@ def _format_option(parser: argparse.ArgumentParser) -> None:
 
 
 def _settings(args: argparse.Namespace) -> ZenohSettings:
+    from agentrt.transport.zenoh_config import ZenohSettings
+
     connect = args.connect or ([DEFAULT_ENDPOINT] if args.default_connect else [])
     password = os.environ.get(PASSWORD_ENV, "") if args.user else None
     return ZenohSettings.from_options(
@@ -192,6 +197,7 @@ def _sniff(args: argparse.Namespace) -> int:
 
 def _router(args: argparse.Namespace) -> int:
     from agentrt.boot.tools import router
+    from agentrt.transport.zenoh_config import ZenohSettings
 
     settings = ZenohSettings(
         mode="router",

@@ -28,6 +28,7 @@ def _modules_after(statement: str) -> set[str]:
         "import agentrt",
         "from agentrt import Agent, Container, CyclicBehaviour, ACLMessage",
         "from agentrt.transport import InMemoryTransport, Service",
+        "import agentrt.cli.platform_cmd",
     ],
 )
 def test_the_core_imports_no_heavy_library(statement: str) -> None:
