@@ -101,12 +101,13 @@ def loads(data: bytes, format: Format = "json") -> ACLMessage:
 # --------------------------------------------------------------------------- JSON
 #
 # The JSON codec is the hot path of cross-process messaging, so it avoids work
-# that does not change its result: one shared encoder and decoder instead of one
-# per call, a lookup table for performatives, memoised AID parsing, and a
-# positional constructor call. Every check of the original reader is kept, in
-# the same order, with the same error messages; bytes that the fast path cannot
-# decode go through ``json.loads`` itself, so the accepted inputs and the error
-# text are exactly those of the standard library.
+# that does not change its result. The writer joins the object by hand (the
+# json module still escapes every string), giving the bytes json.dumps would.
+# The reader scans with one shared decoder, looks performatives up in a table,
+# memoises AID parsing and builds the message positionally. Every check is
+# made in the documented order with the same error; bytes the fast path cannot
+# read go through ``json.loads`` itself, so what is accepted and how a refusal
+# is worded are exactly the standard library's.
 
 _ENCODE = json.JSONEncoder(ensure_ascii=False, separators=(",", ":")).encode
 _quote: Callable[[str], str] = json.encoder.encode_basestring  # as ensure_ascii=False escapes
@@ -114,6 +115,7 @@ _TEXT_ATTRS: tuple[str, ...] = tuple(attr for attr, _ in _TEXT_FIELDS)
 _NO_PARAMS: Mapping[str, str] = ACLMessage(Performative.INFORM).user_params
 # The decoder's own scanner (set in JSONDecoder.__init__; typeshed omits it).
 _SCAN: Callable[[str, int], tuple[object, int]] = json.JSONDecoder().scan_once  # type: ignore[attr-defined]
+_JSON_HEAD = f'{{"v":{JSON_VERSION},"performative":"'
 _PERFORMATIVES: dict[str, Performative] = {p.value: p for p in Performative}
 _AID_CACHE_SIZE = 4096
 
@@ -132,7 +134,7 @@ def _json_dumps(msg: ACLMessage) -> bytes:
     # Built by hand in the key order and with the separators json.dumps(obj,
     # ensure_ascii=False, separators=(",", ":")) would use, so the bytes are
     # the same; every string goes through the json module's own escaping.
-    out = ['{"v":1,"performative":"', msg.performative.value, '"']
+    out = [_JSON_HEAD, msg.performative.value, '"']
     if msg.sender is not None:
         out += (',"sender":', _quote(str(msg.sender)))
     out.append(',"receivers":')
