@@ -27,8 +27,12 @@ def test_uvloop_is_used_exactly_when_installed() -> None:
     assert run(_loop_module()).startswith("uvloop" if UVLOOP else "asyncio")
 
 
-@pytest.mark.skipif(UVLOOP, reason="uvloop is installed here")
-def test_asking_for_a_missing_uvloop_names_the_fix() -> None:
+def test_without_uvloop_the_standard_loop_runs_and_asking_for_uvloop_names_the_fix(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(event_loop, "find_spec", lambda name: None)  # as if not installed
+    assert loop_kind({}) == "asyncio"
+    assert run(_loop_module()).startswith("asyncio")
     with pytest.raises(ValueError, match="pip install uvloop"):
         loop_kind({"AGENTRT_LOOP": "uvloop"})
 
