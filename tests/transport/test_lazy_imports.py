@@ -52,6 +52,6 @@ def test_zenoh_transport_is_exported_lazily_by_the_transport_package() -> None:
 
 def test_an_unknown_name_is_still_an_attribute_error() -> None:
     with pytest.raises(AttributeError, match="NoSuchThing"):
-        _ = agentrt.transport.NoSuchThing  # type: ignore[attr-defined]
+        _ = agentrt.transport.NoSuchThing
     with pytest.raises(AttributeError, match="NoSuchThing"):
-        _ = agentrt.NoSuchThing  # type: ignore[attr-defined]
+        _ = agentrt.NoSuchThing
