@@ -145,6 +145,7 @@ class Physics:
             object_kinds=kinds,
             object_positions=opos,
             object_radii=orad,
+            carried=frozenset(n for n, s in self._objects.items() if s.carrier is not None),
         )
 
     # -- construction -------------------------------------------------------------
@@ -342,14 +343,21 @@ class Physics:
 
 
 def goal_reached(scenario: Scenario, snapshot: Snapshot) -> bool:
-    """True when every goal agent is within the goal's tolerance of its object.
+    """True when every goal agent, and every goal object put down, is within the
+    goal's tolerance of its ``at`` object.
 
-    A scenario without a goal never reaches it (it runs until ``max_time``).
+    A scenario without a goal never reaches it (it runs until ``max_time``); a goal
+    object that is carried, or gone from the world, is not delivered.
     """
     goal = scenario.goal
     if goal is None or goal.at not in snapshot.objects:
         return False
     target = snapshot.object_positions[snapshot.objects.index(goal.at)]
+    if any(name not in snapshot.objects or name in snapshot.carried for name in goal.objects):
+        return False
     rows = [snapshot.index(name) for name in goal.agents]
     offsets = snapshot.positions[rows] - target
+    items = [snapshot.objects.index(name) for name in goal.objects]
+    placed = snapshot.object_positions[items] - target
+    offsets = np.concatenate([offsets.reshape(-1, 2), placed.reshape(-1, 2)])
     return bool(np.all(np.hypot(offsets[:, 0], offsets[:, 1]) <= goal.tolerance))

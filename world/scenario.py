@@ -191,9 +191,15 @@ class ActionSpec(_Model):
 
 
 class GoalSpec(_Model):
-    """The run's goal: every agent in ``agents`` within ``tolerance`` of ``at``."""
+    """The run's goal: every agent in ``agents`` within ``tolerance`` of ``at``, and
+    every object in ``objects`` put down (not carried) within ``tolerance`` of ``at``.
 
-    agents: tuple[str, ...]
+    ``objects`` is how a delivery is stated (civilians at a refuge); at least one of
+    ``agents`` and ``objects`` is non-empty.
+    """
+
+    agents: tuple[str, ...] = ()
+    objects: tuple[str, ...] = ()
     at: str
     tolerance: Positive = 25.0
 
@@ -228,8 +234,14 @@ class Scenario(_Model):
             for name in self.goal.agents:
                 if name not in agent_names:
                     raise ValueError(f"goal.agents: unknown agent {name!r}")
-            if self.goal.at not in {o.name for o in self.objects}:
+            object_names = {o.name for o in self.objects}
+            if self.goal.at not in object_names:
                 raise ValueError(f"goal.at: unknown object {self.goal.at!r}")
+            for name in self.goal.objects:
+                if name not in object_names:
+                    raise ValueError(f"goal.objects: unknown object {name!r}")
+            if not self.goal.agents and not self.goal.objects:
+                raise ValueError("goal: expected agents or objects (or both)")
         return self
 
     def agent(self, name: str) -> AgentSpec:

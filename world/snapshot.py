@@ -35,6 +35,8 @@ class Snapshot:
         object_kinds: Their kinds, aligned with ``objects``.
         object_positions: (M, 2) their positions.
         object_radii: (M,) their radii.
+        carried: Names of the objects an agent is carrying (their positions are
+            their carriers').
     """
 
     step: int
@@ -50,6 +52,7 @@ class Snapshot:
     object_kinds: tuple[str, ...]
     object_positions: FloatArray
     object_radii: FloatArray
+    carried: frozenset[str] = frozenset()
 
     def __post_init__(self) -> None:
         for name in (
