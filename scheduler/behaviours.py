@@ -254,17 +254,27 @@ class Exchange:
 class HelpRequester(OneShotBehaviour):
     """Asks for every commitment worth having, one Contract Net per request."""
 
-    def __init__(self, planner: Planner, *, timeout: float, name: str | None = None) -> None:
+    def __init__(
+        self,
+        planner: Planner,
+        *,
+        timeout: float,
+        name: str | None = None,
+        jointly: bool = False,
+    ) -> None:
         """Prepare the requests (computed when the behaviour runs).
 
         Args:
             planner: The requester's planning state.
             timeout: Seconds (container clock) the helper has for each answer.
             name: For logs.
+            jointly: Passed to :func:`~scheduler.coordination_requests` (ask for
+                methods needed together, such as two enables of one method).
         """
         super().__init__(name=name)
         self.planner = planner
         self.timeout = timeout
+        self.jointly = jointly
         self.exchanges: list[Exchange] = []
 
     async def run(self) -> None:
@@ -273,7 +283,11 @@ class HelpRequester(OneShotBehaviour):
         existing = planner.commitments
         requests = await planner.run(
             lambda: coordination_requests(
-                planner.structure, planner.criteria, agent=planner.agent, commitments=existing
+                planner.structure,
+                planner.criteria,
+                agent=planner.agent,
+                commitments=existing,
+                jointly=self.jointly,
             )
         )
         for request in requests:

@@ -167,6 +167,7 @@ def coordination_requests(
     now: float = 0.0,
     executed: Mapping[str, Observed] | None = None,
     focus: int = DEFAULT_FOCUS,
+    jointly: bool = False,
 ) -> list[CoordinationRequest]:
     """The requests ``agent`` should send, one per nonlocal method worth asking for.
 
@@ -181,6 +182,11 @@ def coordination_requests(
         now: Planning time.
         executed: Methods already run (replanning).
         focus: Passed to :func:`scheduler.schedule`.
+        jointly: Weigh each nonlocal method as if the other nonlocal methods not
+            yet covered were promised too (what-if commitments), so that methods
+            needed together (two enables of one method, the paper's figure 2) are
+            each worth asking for; **[agentrt]** each gain is then that method's
+            marginal value given the others. False weighs each one alone.
 
     Returns:
         Requests with positive gain, in the structure's order of the nonlocal methods.
@@ -191,27 +197,39 @@ def coordination_requests(
     without = plan.best(commitments)
     requests: list[CoordinationRequest] = []
     index = structure.index
-    for node in structure.nodes:
-        if not isinstance(node, Method) or not node.is_nonlocal:
-            continue
-        owner = node.agent
-        if not owner or owner == agent or node.label in covered:
-            continue
-        what_if = Commitment(
+    wanted = [
+        node
+        for node in structure.nodes
+        if isinstance(node, Method)
+        and node.is_nonlocal
+        and node.agent
+        and node.agent != agent
+        and node.label not in covered
+    ]
+    what_ifs = {
+        node.label: Commitment(
             label=f"what-if:{node.label}",
             type=CommitmentType.DEADLINE,
-            from_agent=owner,
+            from_agent=node.agent,
             to_agent=agent,
             task=node.label,
             importance=-1.0,
             minimum_quality=index.max_quality(node.label),
         )
-        hoped = plan.best((*commitments, what_if))
+        for node in wanted
+    }
+    for node in wanted:
+        owner = node.agent
+        others = tuple(c for label, c in what_ifs.items() if jointly and label != node.label)
+        base = (*commitments, *others)
+        if jointly:
+            without = plan.best(base)
+        hoped = plan.best((*base, what_ifs[node.label]))
         if hoped is None:
             continue
         est, deadline = _window(structure, node.label, hoped, now)
         draft = CoordinationRequest(agent, owner, node.label, deadline, 0.0, est)
-        firm = plan.best((*commitments, _promise(draft, index.max_quality(node.label))))
+        firm = plan.best((*base, _promise(draft, index.max_quality(node.label))))
         value = gain(firm, without, criteria)
         if value > _EPSILON:
             requests.append(dataclasses.replace(draft, gain=value))
