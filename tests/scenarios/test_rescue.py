@@ -1,0 +1,139 @@
+"""Robot Rescue: the recorded runs respect figure 2's enables, and the toolkit decides.
+
+The one-process run is deterministic on a virtual clock; the boot run puts the
+world and every agent in its own process, with radio routing by comm range.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import taems
+from scenarios.rescue import CRITERIA, Ambulance, RescueAgent, RescueConfig, run
+from scheduler import Verdict, coordination_requests, evaluate_request
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIOS = ROOT / "scenarios"
+ACT = re.compile(r"^rescue: (\S+) at ([\d.]+) (\w+) (\S+) (ok|failed)$", re.MULTILINE)
+CIVILIANS = {"Civilian-1", "Civilian-2"}
+
+
+def _acts(lines: str) -> list[tuple[str, float, str, str, bool]]:
+    return [(a, float(t), act, obj, ok == "ok") for a, t, act, obj, ok in ACT.findall(lines)]
+
+
+def _check_enables_order(acts: list[tuple[str, float, str, str, bool]]) -> None:
+    """Every pickup comes after road B was cleared and the fire put out."""
+
+    def when(action: str, target: str) -> float:
+        (time,) = [t for _, t, a, o, ok in acts if a == action and o == target and ok]
+        return time
+
+    cleared = when("clear", "Road-B-Blockade")
+    extinguished = when("extinguish", "Building-1-Fire")
+    pickups = [(o, t) for agent, t, a, o, ok in acts if a == "pick_up" and ok]
+    assert {o for o, _ in pickups} == CIVILIANS
+    assert all(agent == "Ambulance" for agent, _, a, _, _ in acts if a == "pick_up")
+    assert min(t for _, t in pickups) >= max(cleared, extinguished)
+
+
+async def test_one_process_run_delivers_every_civilian_after_clear_and_extinguish() -> None:
+    goal, agents, lines = await run(RescueConfig())
+    text = "\n".join(lines)
+    assert goal, text
+    assert "world: goal met after" in text
+    _check_enables_order(_acts(text))
+    by_name = {agent.name: agent for agent in agents}
+    ambulance = by_name["Ambulance"]
+    assert [d.method for d in ambulance.done] == ["Pickup-Civilians", "Deliver-Civilians"]
+    assert ambulance.achieved_quality() == 15.0  # q_seq_min(15, 20) with both enables met
+    # Police-B discovered road A's blockade and made it a task of its own.
+    police_b = by_name["Police-B"]
+    assert "Clear-Road-A-Blockade" in police_b.planner.structure.index.nodes
+    assert "Clear-Road-A-Blockade" in [d.method for d in police_b.done]
+    # Durations came from travel: the first plans differ from the files' estimates.
+    model = taems.load(SCENARIOS / "rescue-police-a.ttaems").index.methods
+    planned = by_name["Police-A"].plans[0][0].index.methods
+    assert planned["Clear-Road-B-Blockade"].duration != model["Clear-Road-B-Blockade"].duration
+
+
+async def test_one_process_run_is_deterministic() -> None:
+    first = (await run(RescueConfig()))[2]
+    second = (await run(RescueConfig()))[2]
+    assert first == second
+
+
+async def test_coordination_requests_are_what_the_toolkit_computes() -> None:
+    _, agents, _ = await run(RescueConfig())
+    by_name = {agent.name: agent for agent in agents}
+    ambulance = by_name["Ambulance"]
+    assert isinstance(ambulance, Ambulance)
+    structure = ambulance.plans[0][0]
+    expected = coordination_requests(structure, CRITERIA, agent="Ambulance", jointly=True)
+    emitted = [exchange.request for exchange in ambulance.requester.exchanges]
+    assert emitted == expected
+    assert [r.to_agent for r in expected] == ["Police-A", "Fire-Brigade"]
+    assert [r.task for r in expected] == ["Clear-Road-B-Blockade", "Extinguish-Building-1-Fire"]
+    # Each enable alone is worth nothing to the ambulance: asking one at a time asks nothing.
+    assert coordination_requests(structure, CRITERIA, agent="Ambulance") == []
+    for request in expected:
+        helper = by_name[request.to_agent]
+        assert isinstance(helper, RescueAgent)
+        file = {"Police-A": "rescue-police-a.ttaems", "Fire-Brigade": "rescue-fire.ttaems"}
+        decision = evaluate_request(
+            taems.load(SCENARIOS / file[request.to_agent]), CRITERIA, request
+        )
+        assert decision.verdict is Verdict.ACCEPT
+        assert helper.responder.decisions == [Verdict.ACCEPT]
+        assert request.commitment() in helper.planner.commitments
+        assert any(c.task == request.task for c in ambulance.planner.commitments)
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+@pytest.mark.integration
+def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
+    """``agentrt boot --agents scenarios/rescue.toml``, on a port of its own, at speed 8."""
+    for file in SCENARIOS.glob("rescue*"):
+        if file.suffix in {".py", ".toml", ".ttaems"}:
+            shutil.copy(file, tmp_path / file.name)
+    boot_file = tmp_path / "rescue.toml"
+    text = boot_file.read_text(encoding="utf-8")
+    text = text.replace(
+        'name = "rescue"\n', f'name = "rescue"\nlisten = ["tcp/127.0.0.1:{_free_port()}"]\n'
+    )
+    boot_file.write_text(text.replace("speed = 4", "speed = 8"), encoding="utf-8")
+    boot = subprocess.Popen(
+        [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(boot_file)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        out, _ = boot.communicate(timeout=120)
+    finally:
+        if boot.poll() is None:
+            boot.kill()
+            boot.wait()
+    print(out)  # shown when the test fails
+    assert boot.returncode == 0, out
+    assert "world: goal met after" in out and "world exited with code 0" in out
+    _check_enables_order(_acts(out))
+    # The Fire-Brigade starts out of the ambulance's comm range: the first call
+    # for proposals is dropped, the ambulance moves closer and asks again.
+    assert re.search(r"world: messages: .*out_of_range", out), out
+    assert "moving into comm range and asking again" in out
+    assert (tmp_path / "rescue.gif").stat().st_size > 0
