@@ -49,6 +49,7 @@ from scheduler.behaviours import HelpRequester, HelpResponder, Planner, RunIn, i
 from scheduler.collaboration import Verdict
 from scheduler.criteria import Criteria
 from scheduler.result import Schedule
+from taems import load as taems_load
 from taems.model import Method, Outcome, Structure
 from taems.update import add_node, learn_outcome, update_outcome
 from world.embodied import EmbodiedAgent
@@ -57,13 +58,18 @@ from world.perspective import Percept
 __all__ = [
     "CRITERIA",
     "DISPATCH",
+    "ROUTE",
+    "WORK_TIME",
+    "ActRecord",
     "Ambulance",
     "Done",
     "RescueAgent",
     "RescueConfig",
+    "act_line",
     "main",
     "report_line",
     "run",
+    "team",
 ]
 
 HERE = Path(__file__).resolve().parent
@@ -180,7 +186,7 @@ class RescueAgent(EmbodiedAgent):
     ) -> None:
         super().__init__(name, sync=sync)
         run_in: RunIn = inline if inline_planning else _thread
-        structure = _load(HERE / taems)
+        structure = taems_load(HERE / taems)
         self.planner = Planner(structure, CRITERIA, agent=name, run_in=run_in)
         self.speed = float(speed)
         self.discovers = tuple(discovers)
@@ -190,6 +196,7 @@ class RescueAgent(EmbodiedAgent):
         self.running: tuple[str, float] | None = None
         """The method being executed and its start time, if any."""
         self.reported = False
+        """The summary was already handed out (one process): takedown prints nothing."""
         self.plans: list[tuple[Structure, Schedule | None]] = []
         """Every plan this agent made itself, with the structure it planned."""
         self.planned = asyncio.Event()
@@ -219,8 +226,12 @@ class RescueAgent(EmbodiedAgent):
         lines += [report_line(d) for d in self.done]
         if self.running is not None:
             method, start = self.running
-            lines.append(f"rescue: {self.name} {method} {start:.2f}- still running at the end")
-        return [*lines, f"rescue: {self.name} quality achieved {quality:g} (last plan {planned:g})"]
+            lines.append(f"rescue: {self.name} {method} {start:.2f}- running when the run ended")
+        return [
+            *lines,
+            f"rescue: {self.name} quality achieved {quality:g} by the methods finished"
+            f" (last plan {planned:g})",
+        ]
 
     def achieved_quality(self) -> float:
         """Expected quality of what ran, by ``taems.evaluate`` with the observed runs."""
@@ -582,9 +593,11 @@ class _Execute(OneShotBehaviour):
             owner.log.info(
                 "executed", method=method, ok=ok, start=round(start, 2), finish=round(finish, 2)
             )
-            owner.planner.structure = learn_outcome(
-                owner.planner.structure, method, duration=[round(finish - start, 2)]
-            )
+            node = owner.planner.structure.index.methods.get(method)
+            if node is not None and len(node.outcomes) == 1:  # learn the observed duration
+                owner.planner.structure = learn_outcome(
+                    owner.planner.structure, method, duration=[round(finish - start, 2)]
+                )
             latest = owner.body.latest
             if latest is not None and owner.discover(latest):
                 await owner.plan()
@@ -645,10 +658,6 @@ class _AskUntilAnswered(HelpRequester):
 
 async def _thread(work: Callable[[], T]) -> T:
     return await asyncio.to_thread(work)
-
-
-def _load(path: Path) -> Structure:
-    return taems.load(path)
 
 
 DEFAULT_SCENARIO = HERE / "rescue.world.toml"
