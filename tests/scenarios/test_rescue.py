@@ -6,6 +6,7 @@ world and every agent in its own process, with radio routing by comm range.
 
 from __future__ import annotations
 
+import asyncio
 import re
 import shutil
 import socket
@@ -44,8 +45,19 @@ def _check_enables_order(acts: list[tuple[str, float, str, str, bool]]) -> None:
     assert min(t for _, t in pickups) >= max(cleared, extinguished)
 
 
-async def test_one_process_run_delivers_every_civilian_after_clear_and_extinguish() -> None:
-    goal, agents, lines = await run(RescueConfig())
+Run = tuple[bool, list[RescueAgent], list[str]]
+
+
+@pytest.fixture(scope="module")
+def one_run() -> Run:
+    """One single-process run, shared by the tests that only read it."""
+    return asyncio.run(run(RescueConfig()))
+
+
+def test_one_process_run_delivers_every_civilian_after_clear_and_extinguish(
+    one_run: Run,
+) -> None:
+    goal, agents, lines = one_run
     text = "\n".join(lines)
     assert goal, text
     assert "world: goal met after" in text
@@ -64,14 +76,12 @@ async def test_one_process_run_delivers_every_civilian_after_clear_and_extinguis
     assert planned["Clear-Road-B-Blockade"].duration != model["Clear-Road-B-Blockade"].duration
 
 
-async def test_one_process_run_is_deterministic() -> None:
-    first = (await run(RescueConfig()))[2]
-    second = (await run(RescueConfig()))[2]
-    assert first == second
+async def test_one_process_run_is_deterministic(one_run: Run) -> None:
+    assert (await run(RescueConfig()))[2] == one_run[2]
 
 
-async def test_coordination_requests_are_what_the_toolkit_computes() -> None:
-    _, agents, _ = await run(RescueConfig())
+def test_coordination_requests_are_what_the_toolkit_computes(one_run: Run) -> None:
+    _, agents, _ = one_run
     by_name = {agent.name: agent for agent in agents}
     ambulance = by_name["Ambulance"]
     assert isinstance(ambulance, Ambulance)
@@ -105,7 +115,11 @@ def _free_port() -> int:
 
 @pytest.mark.integration
 def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
-    """``agentrt boot --agents scenarios/rescue.toml``, on a port of its own, at speed 8."""
+    """``agentrt boot --agents scenarios/rescue.toml``, on a port of its own, at speed 8.
+
+    The GIF (and the recording that comes with it) is left out here: rendering
+    takes longer than the run, and the world's tests cover the renderer.
+    """
     for file in SCENARIOS.glob("rescue*"):
         if file.suffix in {".py", ".toml", ".ttaems"}:
             shutil.copy(file, tmp_path / file.name)
@@ -114,7 +128,8 @@ def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
     text = text.replace(
         'name = "rescue"\n', f'name = "rescue"\nlisten = ["tcp/127.0.0.1:{_free_port()}"]\n'
     )
-    boot_file.write_text(text.replace("speed = 4", "speed = 8"), encoding="utf-8")
+    text = text.replace("speed = 4", "speed = 8").replace('render = "rescue.gif"\n', "")
+    boot_file.write_text(text, encoding="utf-8")
     boot = subprocess.Popen(
         [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(boot_file)],
         stdin=subprocess.PIPE,
@@ -136,4 +151,3 @@ def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
     # for proposals is dropped, the ambulance moves closer and asks again.
     assert re.search(r"world: messages: .*out_of_range", out), out
     assert "moving into comm range and asking again" in out
-    assert (tmp_path / "rescue.gif").stat().st_size > 0
