@@ -8,7 +8,8 @@ A boot file names a platform, the agents to start and, optionally, a world::
     connect = []                       # endpoints of other machines or routers
 
     [world]                            # optional: run agents behind a world process
-    scenario = "demo.world.toml"       # relative to this file
+    scenario = "demo.world.toml"       # relative to this file (then no shared
+                                       # ``process`` and no ``connect``: see below)
 
     [[agents]]
     name = "echo"
@@ -17,6 +18,10 @@ A boot file names a platform, the agents to start and, optionally, a world::
     process = "group-1"                # optional: agents naming one process share it
     restart = "on-failure"             # "never" (default) or "on-failure"
     max_restarts = 3                   # on-failure: give up after this many restarts
+
+With a ``[world]`` table each agent is its own zenoh user behind the run's
+router (:mod:`agentrt.boot.radio`), so agents cannot share a process, and the
+router is boot's own (``platform.connect`` and ``mode`` are refused).
 
 Every error names the file, the key (``agents[1].class``) and what was expected.
 """
@@ -30,7 +35,15 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Literal, final
 
-from pydantic import BaseModel, ConfigDict, Field, JsonValue, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    JsonValue,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_keys import InvalidNameError, validate_name
@@ -164,6 +177,24 @@ class BootConfig(_Model):
         if not agents:
             raise ValueError("at least one [[agents]] entry is needed")
         return agents
+
+    @model_validator(mode="after")
+    def _radio(self) -> BootConfig:
+        """A world run gives each agent its own zenoh user, so its own process."""
+        if self.world is None:
+            return self
+        shared = [a.name for a in self.agents if a.process is not None]
+        if shared:
+            raise ValueError(
+                "with a [world] table every agent runs in its own process as its own "
+                f"zenoh user; remove 'process' from: {', '.join(shared)}"
+            )
+        if self.platform.connect or self.platform.mode != "peer":
+            raise ValueError(
+                "with a [world] table boot runs the platform's router itself; "
+                "platform.connect and platform.mode are not supported"
+            )
+        return self
 
     @property
     def folder(self) -> Path:

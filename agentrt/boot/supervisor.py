@@ -22,7 +22,7 @@ import logging
 import signal
 import time
 from collections.abc import Callable, Coroutine, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Final, final
 
 from agentrt.boot.config import RestartPolicy
@@ -48,6 +48,8 @@ class ProcessSpec:
         agents: names of the agents it hosts; it is live when all are in the AMS.
         restart: what to do when it ends.
         max_restarts: with ``ON_FAILURE``, how many restarts before giving up.
+        env: the process's environment (default: the supervisor's); it may hold
+            the process's zenoh password, so it is left out of ``repr``.
     """
 
     key: str
@@ -55,6 +57,7 @@ class ProcessSpec:
     agents: tuple[str, ...]
     restart: RestartPolicy = RestartPolicy.NEVER
     max_restarts: int = 0
+    env: Mapping[str, str] | None = field(default=None, repr=False, compare=False)
 
 
 @dataclass(slots=True)
@@ -114,6 +117,11 @@ class Supervisor:
         0), when ``world`` exits (its exit code), or when every process ended and
         none is restarted (0 if all exited 0, else 1).
 
+        ``duration`` counts the run time once every agent is live in the AMS (as
+        JADE and ROS users expect), never the start-up: a slow start on a loaded
+        machine does not eat into it, and "all N agents live" is always said
+        before a ``duration`` stop.
+
         Returns:
             The exit code for ``agentrt boot``.
         """
@@ -135,11 +143,10 @@ class Supervisor:
         duration: float | None,
         world: ProcessSpec | None,
     ) -> int:
-        deadline = None if duration is None else time.monotonic() + duration
         stopped = self._spawn_waiter(stop)
         if world is not None:
             await self._start(world)
-            code = await self._await_live(world.agents, stopped, deadline, world)
+            code = await self._await_live(world.agents, stopped, world)
             if code is not None:
                 return code
             self._say(f"world live on platform {self._link.keys.platform!r}")
@@ -147,16 +154,20 @@ class Supervisor:
         for spec in specs:
             await self._start(spec)
         names = tuple(name for spec in specs for name in spec.agents)
-        code = await self._await_live(names, stopped, deadline, world)
+        code = await self._await_live(names, stopped, world)
         if code is not None:
             return code
+        live = time.monotonic()
         self._say(
             f"all {len(names)} agents live in the AMS of platform {self._link.keys.platform!r} "
-            f"({time.monotonic() - started:.2f} s)"
+            f"({live - started:.2f} s)"
         )
+        deadline = None if duration is None else live + duration
         while True:
             event = await self._next_event(stopped, deadline)
             if event is None:
+                if deadline is not None and not stopped.done():
+                    self._say(f"stopping: --duration {duration:g} s since all agents were live")
                 return 0
             code = await self._handle(event, world)
             if code is not None:
@@ -166,12 +177,11 @@ class Supervisor:
         self,
         names: Sequence[str],
         stopped: asyncio.Future[None],
-        deadline: float | None,
         world: ProcessSpec | None,
     ) -> int | None:
         """Wait until all ``names`` are live; an exit code if the run ended meanwhile."""
         while not set(names) <= self._live:
-            event = await self._next_event(stopped, deadline)
+            event = await self._next_event(stopped, None)
             if event is None:
                 return 0
             if isinstance(event, _Exited):
@@ -225,7 +235,10 @@ class Supervisor:
 
     async def _start(self, spec: ProcessSpec) -> None:
         process = await asyncio.create_subprocess_exec(
-            *spec.argv, stdin=asyncio.subprocess.PIPE, env=self._env, start_new_session=True
+            *spec.argv,
+            stdin=asyncio.subprocess.PIPE,
+            env=dict(spec.env) if spec.env is not None else self._env,
+            start_new_session=True,
         )
         self._children[spec.key] = _Child(spec, process)
         self._spawn(self._watch(spec.key, process))

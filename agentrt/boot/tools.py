@@ -233,9 +233,13 @@ def _garbage(sample: RawSample, error: ACLDecodeError, fmt: OutputFormat) -> str
     return f"{datetime.now().strftime('%H:%M:%S.%f')[:-3]} garbage on {sample.key}: {error}"
 
 
-async def router(settings: ZenohSettings, write: Write) -> int:
-    """Run a zenoh router (zenoh's own router mode) until SIGINT or SIGTERM."""
-    stop = stop_requested()
+async def router(settings: ZenohSettings, write: Write, *, exit_with_parent: bool = False) -> int:
+    """Run a zenoh router (zenoh's own router mode) until SIGINT or SIGTERM.
+
+    With ``exit_with_parent`` (a router started by ``agentrt boot``) it also stops
+    when its stdin reaches EOF, i.e. when boot is gone, even after SIGKILL.
+    """
+    stop = stop_requested(watch_stdin=exit_with_parent)
     session = await asyncio.to_thread(open_session, settings)
     try:
         endpoints = ", ".join(settings.listen) or "zenoh's default endpoints"

@@ -50,6 +50,9 @@ def register(commands: Commands) -> None:
         metavar="FILE.json5",
         help="zenoh config file (access_control, transport/auth/usrpwd, ...)",
     )
+    router.add_argument(
+        "--exit-with-parent", action="store_true", help="also stop at stdin EOF (used by boot)"
+    )
 
     ps = commands.add("ps", _ps, help="list the live agents of a platform (white pages)")
     _zenoh_options(ps)
@@ -199,7 +202,7 @@ def _router(args: argparse.Namespace) -> int:
         connect=tuple(args.connect),
         config_file=args.config,
     )
-    return _run(router(settings, _print))
+    return _run(router(settings, _print, exit_with_parent=args.exit_with_parent))
 
 
 def _boot(args: argparse.Namespace) -> int:

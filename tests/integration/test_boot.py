@@ -12,10 +12,11 @@ from pathlib import Path
 import pytest
 
 from agentrt.boot.config import load_boot_config
-from agentrt.boot.run import process_specs
+from agentrt.boot.radio import radio_plan
 from agentrt.boot.supervisor import ProcessSpec, Supervisor
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_link import ZenohLink
+from world.access import PASSWORD_ENV
 
 from .conftest import PLATFORM, Processes, free_endpoint, run_cli
 
@@ -132,7 +133,10 @@ async def test_boot_starts_restarts_and_stops_on_sigterm_leaving_no_process(
         boot.stderr.close()
 
 
-async def test_boot_duration_ends_the_run_with_exit_code_0(processes: Processes) -> None:
+async def test_boot_duration_counts_from_all_agents_live_and_ends_with_exit_code_0(
+    processes: Processes,
+) -> None:
+    """``--duration`` is run time after all agents are live: a slow start never cuts it."""
     toml = processes.folder / "short.toml"
     toml.write_text(
         f'[platform]\nname = "{PLATFORM}"\nlisten = ["{free_endpoint()}"]\n'
@@ -141,7 +145,9 @@ async def test_boot_duration_ends_the_run_with_exit_code_0(processes: Processes)
     boot = start_boot(processes.folder, "--agents", str(toml), "--duration", "0.5")
     out, _ = await asyncio.to_thread(boot.communicate, None, 60)
     assert boot.returncode == 0
-    assert "all 1 agents live" in out
+    lines = out.splitlines()
+    assert lines[0].startswith("all 1 agents live")
+    assert lines[1] == "stopping: --duration 0.5 s since all agents were live"
 
 
 async def test_a_bad_boot_file_exits_2_naming_file_key_and_reason(processes: Processes) -> None:
@@ -153,15 +159,17 @@ async def test_a_bad_boot_file_exits_2_naming_file_key_and_reason(processes: Pro
     assert f"{toml}: agents[0].class: Value error, expected MODULE:CLASS" in out
 
 
-def test_a_world_table_starts_the_world_first_and_agents_with_radio(tmp_path: Path) -> None:
+def test_a_world_table_runs_world_and_agents_as_clients_of_the_runs_router(
+    tmp_path: Path,
+) -> None:
     toml = tmp_path / "w.toml"
     toml.write_text(
         '[platform]\nname = "w"\n[world]\nscenario = "w.world.toml"\nspeed = 2.0\n'
         '[[agents]]\nname = "a"\nclass = "m:A"\n'
     )
-    specs, world = process_specs(load_boot_config(toml), ("tcp/0.0.0.0:7447",))
-    assert world is not None
-    assert world.argv[1:] == (
+    plan = radio_plan(load_boot_config(toml), ("tcp/0.0.0.0:7447",), tmp_path / "run")
+    client = ("--connect", "tcp/127.0.0.1:7447", "--mode", "client")
+    assert plan.world.argv[1:] == (
         "-m",
         "agentrt.cli",
         "world",
@@ -171,13 +179,26 @@ def test_a_world_table_starts_the_world_first_and_agents_with_radio(tmp_path: Pa
         "2.0",
         "--platform",
         "w",
-        "--connect",
-        "tcp/127.0.0.1:7447",
+        *client,
+        "--user",
+        "world",
     )
-    assert world.agents == ("world",)
-    [agent] = specs
-    assert "--radio" in agent.argv
-    assert agent.argv[agent.argv.index("--listen") + 1] == "tcp/0.0.0.0:0"
+    assert plan.world.agents == ("world",)
+    [agent] = plan.agents
+    assert "--radio" in agent.argv and "--listen" not in agent.argv
+    assert agent.argv[agent.argv.index("--user") + 1] == "a"
+    passwords = plan.access.passwords
+    assert agent.env is not None and agent.env[PASSWORD_ENV] == passwords["a"]
+    assert plan.world.env is not None and plan.world.env[PASSWORD_ENV] == passwords["world"]
+    assert not any(password in arg for password in passwords.values() for arg in agent.argv)
+    assert plan.router_argv()[-4:] == (
+        "--listen",
+        "tcp/0.0.0.0:7447",
+        "--config",
+        str(tmp_path / "run" / "router.json5"),
+    )
+    admin = plan.admin_settings()
+    assert (admin.mode, admin.user, admin.password) == ("client", "admin", passwords["admin"])
 
 
 async def test_the_run_ends_with_the_worlds_exit_code(processes: Processes) -> None:
