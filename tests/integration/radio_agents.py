@@ -9,11 +9,11 @@ boot's children share with boot), one line per event:
 * ``Victim`` prints ``victim heard SENDER CONTENT`` for every message it gets
   (except its percepts from the world) and answers "hello" with "bye" the normal
   agentrt way (through its outbox and the world).
-* ``Hostile`` opens a zenoh session of its own with its own credentials (all an
-  attacker in the process has), subscribes to the victim's inbox (a spy), puts a
-  forged ACL message straight on the victim's inbox, then puts a proper "hello"
-  on its own outbox; when the victim's reply reaches its own inbox it prints
-  ``hostile got CONTENT, spied N``.
+* ``Hostile`` waits until the victim is live, then opens a zenoh session of its
+  own with its own credentials (all an attacker in the process has), subscribes
+  to the victim's inbox (a spy), puts a forged ACL message straight on the
+  victim's inbox, then puts a proper "hello" on its own outbox; when the
+  victim's reply reaches its own inbox it prints ``hostile got CONTENT, spied N``.
 
 Ordering makes the outcome exact without sleeping: the forged put leaves the
 session before the "hello" on the same link, so had the router let it through,
@@ -31,6 +31,7 @@ import zenoh
 
 from agentrt import ACLMessage, Agent, CyclicBehaviour, OneShotBehaviour, Performative
 from agentrt.acl import AID, codec
+from agentrt.transport.directory import AMSEventKind
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_keys import PlatformKeys
 
@@ -71,6 +72,7 @@ class Attack(OneShotBehaviour):
             password=os.environ["AGENTRT_ZENOH_PASSWORD"],
             connect_timeout_ms=10_000,
         )
+        await _wait_live(self.agent, victim)  # its inbox is subscribed by then
         session = await asyncio.to_thread(zenoh.open, settings.to_config())
         try:
             spy = session.declare_subscriber(keys.inbox(victim), zenoh.handlers.FifoChannel(64))
@@ -94,6 +96,16 @@ class Hostile(Agent):
 
     async def setup(self) -> None:
         self.add_behaviour(Attack())
+
+
+async def _wait_live(agent: Agent, name: str) -> None:
+    """Wait until ``name`` is in the white pages (it may start after us)."""
+    async with await agent.ams.subscribe() as events:
+        if await agent.ams.search(aid=name):
+            return
+        async for event in events:
+            if event.kind is AMSEventKind.JOINED and event.entry.aid.name == name:
+                return
 
 
 def _message(sender: AID, receiver: AID, text: str) -> bytes:
