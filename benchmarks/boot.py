@@ -10,12 +10,21 @@ Prints medians over the runs and the ratio to the issue's target (50 processes
 live within 3 s) and to SPADE 4.1 (3.3 s for 50 agents in one process) and
 osBrain (3.2 s, one process each).
 
-Run: ``.venv/bin/python benchmarks/boot.py [--agents 50] [--runs 3]``.
+Then, in a booted run of two agent processes, the ACL request/reply round trip
+between them (a pinger and an echo, ``--round-trips`` of them after 100 warm-up
+ones), which is what the topology costs per message.
+
+``--topology router`` (boot's default: boot is the zenoh router, agents are its
+clients) or ``mesh`` (peers linked directly through gossip); ``--topology both``
+measures one after the other. The load average is printed with the figures.
+
+Run: ``.venv/bin/python benchmarks/boot.py [--agents 50] [--runs 3] [--topology both]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import signal
 import socket
@@ -31,11 +40,53 @@ SPADE_S = 3.3
 OSBRAIN_S = 3.2
 
 AGENT_MODULE = '''
-from agentrt import Agent
+import statistics
+import time
+
+from agentrt import ACLMessage, Agent, CyclicBehaviour, OneShotBehaviour, Performative
+from agentrt.acl import AID
+from agentrt.transport.directory import AMSEventKind
 
 
 class Idle(Agent):
     """An agent with no behaviours: it only lives in the white pages."""
+
+
+class Echo(CyclicBehaviour):
+    async def run(self) -> None:
+        msg = await self.receive()
+        if msg is not None:
+            await self.send(msg.create_reply(Performative.INFORM, msg.content))
+
+
+class EchoAgent(Agent):
+    async def setup(self) -> None:
+        self.add_behaviour(Echo())
+
+
+class Ping(OneShotBehaviour):
+    async def run(self) -> None:
+        async with await self.agent.ams.subscribe() as events:
+            if not await self.agent.ams.search(aid="echo"):
+                async for event in events:
+                    if event.kind is AMSEventKind.JOINED and event.entry.aid.name == "echo":
+                        break
+        rtts = []
+        count = int(self.agent.arguments["round_trips"])
+        for i in range(count + 100):
+            start = time.perf_counter()
+            await self.send(ACLMessage(Performative.REQUEST, receivers=(AID("echo"),), content="x"))
+            await self.receive()
+            if i >= 100:
+                rtts.append((time.perf_counter() - start) * 1000)
+        rtts.sort()
+        p99 = rtts[min(len(rtts) - 1, round(0.99 * len(rtts)) - 1)]
+        print(f"rtt median {statistics.median(rtts):.3f} ms p99 {p99:.3f} ms", flush=True)
+
+
+class Pinger(Agent):
+    async def setup(self) -> None:
+        self.add_behaviour(Ping())
 '''
 
 
@@ -56,9 +107,16 @@ def memory_kib(pid: int) -> tuple[int, int]:
     return fields.get("Pss", 0), uss
 
 
-def one_run(folder: Path, agents: int) -> tuple[float, float, tuple[int, int]]:
+def platform_table(topology: str) -> str:
+    return (
+        f'[platform]\nname = "bench"\nlisten = ["tcp/127.0.0.1:{free_port()}"]\n'
+        f'topology = "{topology}"\n'
+    )
+
+
+def one_run(folder: Path, agents: int, topology: str) -> tuple[float, float, tuple[int, int]]:
     toml = folder / "boot.toml"
-    lines = [f'[platform]\nname = "bench"\nlisten = ["tcp/127.0.0.1:{free_port()}"]\n']
+    lines = [platform_table(topology)]
     for i in range(agents):
         lines.append(f'[[agents]]\nname = "a{i}"\nclass = "idle:Idle"\n')
     toml.write_text("\n".join(lines))
@@ -92,20 +150,69 @@ def one_run(folder: Path, agents: int) -> tuple[float, float, tuple[int, int]]:
     return wall, reported, memory
 
 
+def round_trip(folder: Path, topology: str, round_trips: int) -> str:
+    """Boot a pinger and an echo (two processes); the pinger's RTT line."""
+    toml = folder / "rtt.toml"
+    toml.write_text(
+        platform_table(topology)
+        + '[[agents]]\nname = "echo"\nclass = "idle:EchoAgent"\n'
+        + '[[agents]]\nname = "pinger"\nclass = "idle:Pinger"\n'
+        + f"args = {{ round_trips = {round_trips} }}\n"
+    )
+    boot = subprocess.Popen(
+        [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(toml)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    assert boot.stdout is not None
+    try:
+        while True:
+            line = boot.stdout.readline()
+            if not line:
+                raise RuntimeError("boot ended before the pinger reported")
+            if line.startswith("rtt "):
+                return line.strip()
+    finally:
+        boot.send_signal(signal.SIGTERM)
+        code = boot.wait(timeout=60)
+        boot.stdout.close()
+        if code != 0:
+            raise RuntimeError(f"boot exited {code}")
+
+
+def load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--agents", type=int, default=50)
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--round-trips", type=int, default=2000)
+    parser.add_argument("--topology", choices=("router", "mesh", "both"), default="router")
     args = parser.parse_args()
+    topologies = ("router", "mesh") if args.topology == "both" else (args.topology,)
+    for topology in topologies:
+        measure(args, topology)
+    return 0
+
+
+def measure(args: argparse.Namespace, topology: str) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         (folder / "idle.py").write_text(AGENT_MODULE)
-        runs = [one_run(folder, args.agents) for _ in range(args.runs)]
+        before = load()
+        runs = [one_run(folder, args.agents, topology) for _ in range(args.runs)]
+        after = load()
+        rtt = round_trip(folder, topology, args.round_trips)
     walls = [r[0] for r in runs]
     reported = [r[1] for r in runs]
     pss, uss = runs[-1][2]
     wall = statistics.median(walls)
-    print(f"agentrt boot of {args.agents} single-agent processes, {args.runs} runs:")
+    print(
+        f"agentrt boot of {args.agents} single-agent processes, topology {topology!r}, "
+        f"{args.runs} runs (load average before {before}, after {after}):"
+    )
     print(
         f"  all live in the AMS, from starting boot: median {wall:.2f} s "
         f"(runs: {', '.join(f'{w:.2f}' for w in walls)})"
@@ -123,7 +230,7 @@ def main() -> int:
         f"{OSBRAIN_S / wall:.1f}x faster"
     )
     print("  exit code after SIGTERM: 0, no process left (checked every run)")
-    return 0
+    print(f"  ACL request/reply between two booted agent processes: {rtt}")
 
 
 if __name__ == "__main__":

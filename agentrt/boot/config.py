@@ -6,6 +6,7 @@ A boot file names a platform, the agents to start and, optionally, a world::
     name = "demo"
     listen = ["tcp/127.0.0.1:7447"]   # where this boot's zenoh endpoint listens
     connect = []                       # endpoints of other machines or routers
+    topology = "router"                # or "mesh" (see PlatformSpec)
 
     [world]                            # optional: run agents behind a world process
     scenario = "demo.world.toml"       # relative to this file (then no shared
@@ -54,6 +55,7 @@ __all__ = [
     "BootConfigError",
     "PlatformSpec",
     "RestartPolicy",
+    "Topology",
     "WorldSpec",
     "load_boot_config",
 ]
@@ -81,12 +83,28 @@ class _Model(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
 
 
+Topology = Literal["router", "mesh"]
+"""How boot's own processes are connected (``[platform] topology``).
+
+``router`` (default): boot's process is the zenoh router of the run and its
+agent processes are clients of it: N links for N processes, each agent process
+opens one connection and needs no listening port. ``mesh``: boot and its agents
+are zenoh peers that learn each other through boot (gossip) and link directly:
+one hop less per message, but N(N-1)/2 links to set up (about 1,225 for 50).
+"""
+
+
 @final
 class PlatformSpec(_Model):
-    """The ``[platform]`` table: the platform name and this boot's zenoh endpoints."""
+    """The ``[platform]`` table: the platform name and this boot's zenoh endpoints.
+
+    Invariant: ``mode`` (boot's own zenoh mode) matters only with ``topology =
+    "mesh"``; with ``"router"`` boot is a zenoh router, so ``mode`` must stay ``peer``.
+    """
 
     name: str
     mode: Literal["peer", "client"] = "peer"
+    topology: Topology = "router"
     listen: tuple[str, ...] = ()
     connect: tuple[str, ...] = ()
     multicast_scouting: bool = False
@@ -106,10 +124,19 @@ class PlatformSpec(_Model):
                 )
         return value
 
+    @model_validator(mode="after")
+    def _router_mode(self) -> PlatformSpec:
+        if self.topology == "router" and self.mode != "peer":
+            raise ValueError(
+                f"mode {self.mode!r} needs topology = \"mesh\" "
+                "(with the default topology \"router\", boot itself is the zenoh router)"
+            )
+        return self
+
     def settings(self) -> ZenohSettings:
         """The zenoh settings of the boot process itself."""
         return ZenohSettings(
-            mode=self.mode,
+            mode="router" if self.topology == "router" else self.mode,
             listen=self.listen,
             connect=self.connect,
             multicast_scouting=self.multicast_scouting,

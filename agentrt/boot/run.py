@@ -4,10 +4,15 @@
 Without a ``[world]`` table, the boot process opens the platform's listening
 endpoint (``[platform] listen``), starts one process per agent group, waits until
 every agent is live in the AMS and says so, and supervises them
-(:mod:`agentrt.boot.supervisor`) until SIGINT, SIGTERM or ``--duration``.
-Children connect to the boot's endpoint and listen on the same host with a port
-of their own, so peers find each other through the boot (gossip) and then talk
-directly; nothing routes through the boot.
+(:mod:`agentrt.boot.supervisor`) until SIGINT, SIGTERM or ``--duration``
+(counted from the moment all agents are live).
+
+Topology (``[platform] topology``, see :data:`~agentrt.boot.config.Topology`):
+by default boot's process is the zenoh router of the run and the agent processes
+are its clients, so a boot of N processes sets up N links rather than a full peer
+mesh; messages between agents take one hop through boot's router (zenoh's
+own routing, in its threads, not Python). With ``"mesh"`` the children are peers
+that find each other through boot (gossip) and link directly.
 
 With a ``[world]`` table the run keeps the world's radio gate
 (:mod:`agentrt.boot.radio`): a router started for the run enforces per-process
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import asyncio
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from agentrt.boot.config import BootConfig, BootConfigError, load_boot_config
@@ -27,7 +33,6 @@ from agentrt.boot.specs import agents_json, free_port, reachable, restart_policy
 from agentrt.boot.stopping import stop_requested
 from agentrt.boot.supervisor import ProcessSpec, Supervisor
 from agentrt.boot.tools import Write
-from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_link import ZenohLink
 
 __all__ = ["boot", "process_specs"]
@@ -52,12 +57,7 @@ async def boot(path: Path, *, duration: float | None, write: Write) -> int:
     listen = config.platform.listen or (f"tcp/127.0.0.1:{free_port()}",)
     if config.world is not None:
         return await _radio_boot(config, listen, stop, duration, write)
-    settings = ZenohSettings(
-        mode=config.platform.mode,
-        listen=listen,
-        connect=config.platform.connect,
-        multicast_scouting=config.platform.multicast_scouting,
-    )
+    settings = replace(config.platform.settings(), listen=listen)
     link = await ZenohLink.open(settings, config.platform.name)
     try:
         supervisor = Supervisor(link, say=write)
@@ -93,19 +93,24 @@ async def _radio_boot(
 
 
 def process_specs(config: BootConfig, listen: tuple[str, ...]) -> list[ProcessSpec]:
-    """The agent processes of a boot file without a world (peers of boot's endpoint).
+    """The agent processes of a boot file without a world.
+
+    With ``topology = "router"`` they are zenoh clients of boot's router; with
+    ``"mesh"`` peers that connect to boot and listen on its host with a port of
+    their own (so remote peers can link to them directly).
 
     Args:
         config: the validated boot file.
         listen: the boot's own listen endpoints, which the children connect to.
     """
-    connect = [reachable(endpoint) for endpoint in listen]
-    child_listen = [same_host(endpoint) for endpoint in listen]
     zenoh_args: list[str] = ["--platform", config.platform.name]
-    for endpoint in connect:
-        zenoh_args += ["--connect", endpoint]
-    for endpoint in child_listen:
-        zenoh_args += ["--listen", endpoint]
+    for endpoint in listen:
+        zenoh_args += ["--connect", reachable(endpoint)]
+    if config.platform.topology == "router":
+        zenoh_args += ["--mode", "client"]
+    else:
+        for endpoint in listen:
+            zenoh_args += ["--listen", same_host(endpoint)]
     specs = []
     for key, agents in config.process_groups().items():
         argv = [

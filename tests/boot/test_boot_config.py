@@ -13,10 +13,6 @@ GOOD = """
 name = "demo"
 listen = ["tcp/127.0.0.1:7447"]
 
-[world]
-scenario = "demo.world.toml"
-seed = 7
-
 [[agents]]
 name = "a"
 class = "mymodule:EchoAgent"
@@ -52,6 +48,29 @@ def test_a_good_file_loads_with_defaults_groups_and_resolved_paths(tmp_path: Pat
         "g": ["a", "b"],
         "c": ["c"],
     }
+    assert config.world is None
+    assert config.platform.topology == "router"
+    assert config.platform.settings().mode == "router"
+
+
+WORLD = """
+[platform]
+name = "demo"
+
+[world]
+scenario = "demo.world.toml"
+seed = 7
+
+[[agents]]
+name = "a"
+class = "mymodule:EchoAgent"
+"""
+
+
+def test_a_world_table_resolves_its_scenario_and_gives_the_world_options(
+    tmp_path: Path,
+) -> None:
+    config = load_boot_config(write(tmp_path, WORLD))
     assert config.world is not None
     assert config.world.scenario == tmp_path.resolve() / "demo.world.toml"
     assert config.world.command_options() == [
@@ -60,6 +79,22 @@ def test_a_good_file_loads_with_defaults_groups_and_resolved_paths(tmp_path: Pat
         "--seed",
         "7",
     ]
+    path = write(tmp_path, WORLD.replace("seed = 7", 'seed = 7\ncolour = "red"'))
+    with pytest.raises(BootConfigError, match="world.colour: Extra inputs are not permitted"):
+        load_boot_config(path)
+
+
+def test_topology_router_is_the_default_and_mesh_allows_other_modes(tmp_path: Path) -> None:
+    mesh = load_boot_config(
+        write(tmp_path, GOOD.replace('name = "demo"', 'name = "demo"\ntopology = "mesh"', 1))
+    )
+    assert (mesh.platform.topology, mesh.platform.settings().mode) == ("mesh", "peer")
+    path = write(tmp_path, GOOD.replace('name = "demo"', 'name = "demo"\nmode = "client"', 1))
+    with pytest.raises(BootConfigError) as caught:
+        load_boot_config(path)
+    assert f"{path}: platform: Value error, mode 'client' needs topology = \"mesh\"" in str(
+        caught.value
+    )
 
 
 @pytest.mark.parametrize(
@@ -75,7 +110,6 @@ def test_a_good_file_loads_with_defaults_groups_and_resolved_paths(tmp_path: Pat
             "agents: Value error, agent names must be unique; repeated: a",
         ),
         (('restart = "on-failure"', 'restart = "always"'), "agents[0].restart: Input should be"),
-        (("seed = 7", 'seed = 7\ncolour = "red"'), "world.colour: Extra inputs are not permitted"),
         (('name = "demo"', ""), "platform.name: Field required"),
     ],
 )

@@ -13,6 +13,7 @@ import pytest
 
 from agentrt.boot.config import load_boot_config
 from agentrt.boot.radio import radio_plan
+from agentrt.boot.run import process_specs
 from agentrt.boot.supervisor import ProcessSpec, Supervisor
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_link import ZenohLink
@@ -240,3 +241,23 @@ async def test_the_run_ends_with_the_worlds_exit_code(processes: Processes) -> N
     assert code == 3
     assert said[0] == f"world live on platform {PLATFORM!r}"
     assert said[-1] == "world exited with code 3"
+
+
+@pytest.mark.parametrize(
+    ("topology", "zenoh_args"),
+    [
+        ("router", ("--connect", "tcp/127.0.0.1:7447", "--mode", "client")),
+        ("mesh", ("--connect", "tcp/127.0.0.1:7447", "--listen", "tcp/0.0.0.0:0")),
+    ],
+)
+def test_agents_are_clients_of_boots_router_or_peers_of_a_mesh(
+    tmp_path: Path, topology: str, zenoh_args: tuple[str, ...]
+) -> None:
+    toml = tmp_path / "t.toml"
+    toml.write_text(
+        f'[platform]\nname = "t"\ntopology = "{topology}"\n[[agents]]\nname = "a"\nclass = "m:A"\n'
+    )
+    [agent] = process_specs(load_boot_config(toml), ("tcp/0.0.0.0:7447",))
+    start = agent.argv.index("--connect")
+    assert agent.argv[start - 2 : start + len(zenoh_args)] == ("--platform", "t", *zenoh_args)
+    assert "--radio" not in agent.argv
