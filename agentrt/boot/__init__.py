@@ -2,7 +2,9 @@
 
 ``agentrt boot`` (:func:`boot`) reads a boot file (:func:`load_boot_config`),
 starts each agent group in its own OS process (:func:`run_agents` is what such a
-process runs) and supervises them (:class:`Supervisor`). The tools behind
+process runs) and supervises them (:class:`Supervisor`). A boot file with a
+``[world]`` table runs behind a router that enforces the radio gate
+(:func:`radio_plan`, :class:`RadioPlan`). The tools behind
 ``agentrt ps``, ``df``, ``send``, ``sniff`` and ``router`` are in
 :mod:`agentrt.boot.tools`.
 
@@ -22,10 +24,12 @@ if TYPE_CHECKING:
         BootConfigError,
         PlatformSpec,
         RestartPolicy,
+        Topology,
         WorldSpec,
         load_boot_config,
     )
     from agentrt.boot.process import AgentLaunch, AgentLoadError, load_agent_class, run_agents
+    from agentrt.boot.radio import RadioPlan, RouterError, radio_plan
     from agentrt.boot.run import boot
     from agentrt.boot.stopping import stop_requested
     from agentrt.boot.supervisor import ProcessSpec, Supervisor
@@ -38,12 +42,16 @@ __all__ = [
     "BootConfigError",
     "PlatformSpec",
     "ProcessSpec",
+    "RadioPlan",
     "RestartPolicy",
+    "RouterError",
     "Supervisor",
+    "Topology",
     "WorldSpec",
     "boot",
     "load_agent_class",
     "load_boot_config",
+    "radio_plan",
     "run_agents",
     "stop_requested",
 ]
@@ -54,12 +62,16 @@ _HOME = {
     "BootConfigError": "config",
     "PlatformSpec": "config",
     "RestartPolicy": "config",
+    "Topology": "config",
     "WorldSpec": "config",
     "load_boot_config": "config",
     "AgentLaunch": "process",
     "AgentLoadError": "process",
     "load_agent_class": "process",
     "run_agents": "process",
+    "RadioPlan": "radio",
+    "RouterError": "radio",
+    "radio_plan": "radio",
     "boot": "run",
     "stop_requested": "stopping",
     "ProcessSpec": "supervisor",

@@ -128,8 +128,8 @@ class PlatformSpec(_Model):
     def _router_mode(self) -> PlatformSpec:
         if self.topology == "router" and self.mode != "peer":
             raise ValueError(
-                f"mode {self.mode!r} needs topology = \"mesh\" "
-                "(with the default topology \"router\", boot itself is the zenoh router)"
+                f'mode {self.mode!r} needs topology = "mesh" '
+                '(with the default topology "router", boot itself is the zenoh router)'
             )
         return self
 

@@ -17,11 +17,13 @@ import agentrt.transport.zenoh_transport
 def test_boot_exports() -> None:
     assert sorted(agentrt.boot.__all__) == [
         "AgentLaunch", "AgentLoadError", "AgentSpec", "BootConfig", "BootConfigError",
-        "PlatformSpec", "ProcessSpec", "RestartPolicy", "Supervisor", "WorldSpec", "boot",
-        "load_agent_class", "load_boot_config", "run_agents", "stop_requested",
+        "PlatformSpec", "ProcessSpec", "RadioPlan", "RestartPolicy", "RouterError",
+        "Supervisor", "Topology", "WorldSpec", "boot", "load_agent_class", "load_boot_config",
+        "radio_plan", "run_agents", "stop_requested",
     ]  # fmt: skip
     for name in agentrt.boot.__all__:
-        assert getattr(agentrt.boot, name).__name__ == name
+        if name != "Topology":  # a Literal alias has no __name__
+            assert getattr(agentrt.boot, name).__name__ == name
 
 
 def test_zenoh_module_exports() -> None:
