@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -138,3 +139,24 @@ def test_a_world_run_refuses_shared_processes_and_foreign_routers(
     with pytest.raises(BootConfigError, match=reason) as caught:
         load_boot_config(toml)
     assert str(caught.value).startswith(f"{toml}: ")
+
+
+def test_a_world_run_whose_router_cannot_listen_exits_1_saying_why(tmp_path: Path) -> None:
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        endpoint = f"tcp/127.0.0.1:{taken.getsockname()[1]}"
+        (tmp_path / "gate.world.toml").write_text(WORLD)
+        toml = tmp_path / "gate.toml"
+        toml.write_text(BOOT.format(endpoint=endpoint))
+        boot = subprocess.run(
+            [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(toml)],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=False,
+        )
+    assert boot.returncode == 1
+    assert "agentrt boot: the run's zenoh router exited with code 1 before listening" in boot.stdout
+    assert "Address already in use" in boot.stderr
