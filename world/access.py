@@ -168,7 +168,8 @@ def generate_access(
     config = {
         "mode": "router",
         "listen": {"endpoints": [listen]},
-        "scouting": {"multicast": {"enabled": False}, "gossip": {"enabled": False}},
+        # No scouted peers to wait for at open (zenoh's default waits 500 ms).
+        "scouting": {"multicast": {"enabled": False}, "gossip": {"enabled": False}, "delay": 0},
         "transport": {"auth": {"usrpwd": {"dictionary_file": str(credentials)}}},
         "access_control": {
             "enabled": True,

@@ -24,7 +24,9 @@ ends the run with its exit code.
 from __future__ import annotations
 
 import asyncio
+import json
 import sys
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -58,12 +60,26 @@ async def boot(path: Path, *, duration: float | None, write: Write) -> int:
     if config.world is not None:
         return await _radio_boot(config, listen, stop, duration, write)
     settings = replace(config.platform.settings(), listen=listen)
-    link = await ZenohLink.open(settings, config.platform.name)
+    with tempfile.TemporaryDirectory(prefix="agentrt-boot-") as folder:
+        if settings.mode == "router" and not settings.multicast_scouting:
+            settings = replace(settings, config_file=_no_scouting_delay(Path(folder)))
+        link = await ZenohLink.open(settings, config.platform.name)
     try:
         supervisor = Supervisor(link, say=write)
         return await supervisor.run(process_specs(config, listen), stop, duration=duration)
     finally:
         link.close()
+
+
+def _no_scouting_delay(folder: Path) -> Path:
+    """A zenoh config file that lets a router open at once.
+
+    A zenoh 1.10 router (or peer) waits ``scouting/delay`` (500 ms) at open for
+    scouted peers; with multicast scouting off there are none to wait for.
+    """
+    path = folder / "router.json5"
+    path.write_text(json.dumps({"scouting": {"delay": 0}}), encoding="utf-8")
+    return path
 
 
 async def _radio_boot(
