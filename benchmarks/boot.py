@@ -5,6 +5,8 @@ folder, runs ``agentrt boot --agents`` on it, and measures
 - the time from starting ``agentrt boot`` to its "all N agents live" line,
 - the time boot itself reports (from its first child's start),
 - the memory of one agent process (PSS and USS, from /proc),
+- the CPU an agent process used until all were live (its import and start-up:
+  N of them on this machine's cores bound the boot time from below),
 then stops boot with SIGTERM and checks it exits 0 with no child left.
 Prints medians over the runs and the ratio to the issue's target (50 processes
 live within 3 s) and to SPADE 4.1 (3.3 s for 50 agents in one process) and
@@ -114,7 +116,17 @@ def platform_table(topology: str) -> str:
     )
 
 
-def one_run(folder: Path, agents: int, topology: str) -> tuple[float, float, tuple[int, int]]:
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds a process has used, from /proc/PID/stat."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+Run = tuple[float, float, tuple[int, int], float]
+"""(wall s, reported s, (PSS, USS) KiB, CPU s of one agent process)."""
+
+
+def one_run(folder: Path, agents: int, topology: str) -> Run:
     toml = folder / "boot.toml"
     lines = [platform_table(topology)]
     for i in range(agents):
@@ -140,6 +152,7 @@ def one_run(folder: Path, agents: int, topology: str) -> tuple[float, float, tup
             ["pgrep", "-P", str(boot.pid)], capture_output=True, text=True
         ).stdout.split()
         memory = memory_kib(int(children[0]))
+        cpu = statistics.median(cpu_s(int(pid)) for pid in children)
     finally:
         boot.send_signal(signal.SIGTERM)
         code = boot.wait(timeout=60)
@@ -147,7 +160,7 @@ def one_run(folder: Path, agents: int, topology: str) -> tuple[float, float, tup
     left = [pid for pid in children if Path(f"/proc/{pid}").exists()]
     if code != 0 or left:
         raise RuntimeError(f"boot exited {code}, children left: {left}")
-    return wall, reported, memory
+    return wall, reported, memory, cpu
 
 
 def round_trip(folder: Path, topology: str, round_trips: int) -> str:
@@ -221,6 +234,12 @@ def measure(args: argparse.Namespace, topology: str) -> None:
         f"  as boot reports it (from its first child): median {statistics.median(reported):.2f} s"
     )
     print(f"  one agent process: PSS {pss / 1024:.1f} MiB, USS {uss / 1024:.1f} MiB")
+    cpu = statistics.median(r[3] for r in runs)
+    cores = os.cpu_count() or 1
+    print(
+        f"  CPU per agent process until all live: median {cpu:.2f} s; "
+        f"{args.agents} x that / {cores} cores = {args.agents * cpu / cores:.2f} s"
+    )
     print(
         f"  ratio to the target 3 s: {wall / TARGET_S:.2f}"
         f" ({'met' if wall <= TARGET_S else 'NOT met'})"
