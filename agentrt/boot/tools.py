@@ -182,7 +182,9 @@ async def sniff(
 
     Watches every inbox and every outbox key; an undecodable payload is printed
     as such (with the reason) rather than dropped silently. ``ready`` is called
-    once the subscriptions are declared.
+    once the subscriptions are known to every live agent's process: after they
+    are declared, an AMS query goes out on the same links, and each container
+    answers it only after it has handled the declarations that came first.
     """
     stop = stop_requested()
     link = await ZenohLink.open(settings, platform)
@@ -205,6 +207,7 @@ async def sniff(
 
         for kind in ("inbox", "outbox"):
             link.subscribe(link.keys.all(kind)).set_handler(show)
+        await link.query(link.keys.all("ams"))
         ready()
         await wait_first(stop.wait(), enough.wait())
         return 0
