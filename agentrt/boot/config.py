@@ -6,9 +6,11 @@ A boot file names a platform, the agents to start and, optionally, a world::
     name = "demo"
     listen = ["tcp/127.0.0.1:7447"]   # where this boot's zenoh endpoint listens
     connect = []                       # endpoints of other machines or routers
+    topology = "router"                # or "mesh" (see PlatformSpec)
 
     [world]                            # optional: run agents behind a world process
-    scenario = "demo.world.toml"       # relative to this file
+    scenario = "demo.world.toml"       # relative to this file (then no shared
+                                       # ``process`` and no ``connect``: see below)
 
     [[agents]]
     name = "echo"
@@ -17,6 +19,10 @@ A boot file names a platform, the agents to start and, optionally, a world::
     process = "group-1"                # optional: agents naming one process share it
     restart = "on-failure"             # "never" (default) or "on-failure"
     max_restarts = 3                   # on-failure: give up after this many restarts
+
+With a ``[world]`` table each agent is its own zenoh user behind the run's
+router (:mod:`agentrt.boot.radio`), so agents cannot share a process, and the
+router is boot's own (``platform.connect`` and ``mode`` are refused).
 
 Every error names the file, the key (``agents[1].class``) and what was expected.
 """
@@ -30,7 +36,15 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Annotated, Literal, final
 
-from pydantic import BaseModel, ConfigDict, Field, JsonValue, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    JsonValue,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_keys import InvalidNameError, validate_name
@@ -41,6 +55,7 @@ __all__ = [
     "BootConfigError",
     "PlatformSpec",
     "RestartPolicy",
+    "Topology",
     "WorldSpec",
     "load_boot_config",
 ]
@@ -68,12 +83,28 @@ class _Model(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", populate_by_name=True)
 
 
+Topology = Literal["router", "mesh"]
+"""How boot's own processes are connected (``[platform] topology``).
+
+``router`` (default): boot's process is the zenoh router of the run and its
+agent processes are clients of it: N links for N processes, each agent process
+opens one connection and needs no listening port. ``mesh``: boot and its agents
+are zenoh peers that learn each other through boot (gossip) and link directly:
+one hop less per message, but N(N-1)/2 links to set up (about 1,225 for 50).
+"""
+
+
 @final
 class PlatformSpec(_Model):
-    """The ``[platform]`` table: the platform name and this boot's zenoh endpoints."""
+    """The ``[platform]`` table: the platform name and this boot's zenoh endpoints.
+
+    Invariant: ``mode`` (boot's own zenoh mode) matters only with ``topology =
+    "mesh"``; with ``"router"`` boot is a zenoh router, so ``mode`` must stay ``peer``.
+    """
 
     name: str
     mode: Literal["peer", "client"] = "peer"
+    topology: Topology = "router"
     listen: tuple[str, ...] = ()
     connect: tuple[str, ...] = ()
     multicast_scouting: bool = False
@@ -93,10 +124,19 @@ class PlatformSpec(_Model):
                 )
         return value
 
+    @model_validator(mode="after")
+    def _router_mode(self) -> PlatformSpec:
+        if self.topology == "router" and self.mode != "peer":
+            raise ValueError(
+                f'mode {self.mode!r} needs topology = "mesh" '
+                '(with the default topology "router", boot itself is the zenoh router)'
+            )
+        return self
+
     def settings(self) -> ZenohSettings:
         """The zenoh settings of the boot process itself."""
         return ZenohSettings(
-            mode=self.mode,
+            mode="router" if self.topology == "router" else self.mode,
             listen=self.listen,
             connect=self.connect,
             multicast_scouting=self.multicast_scouting,
@@ -164,6 +204,24 @@ class BootConfig(_Model):
         if not agents:
             raise ValueError("at least one [[agents]] entry is needed")
         return agents
+
+    @model_validator(mode="after")
+    def _radio(self) -> BootConfig:
+        """A world run gives each agent its own zenoh user, so its own process."""
+        if self.world is None:
+            return self
+        shared = [a.name for a in self.agents if a.process is not None]
+        if shared:
+            raise ValueError(
+                "with a [world] table every agent runs in its own process as its own "
+                f"zenoh user; remove 'process' from: {', '.join(shared)}"
+            )
+        if self.platform.connect or self.platform.mode != "peer":
+            raise ValueError(
+                "with a [world] table boot runs the platform's router itself; "
+                "platform.connect and platform.mode are not supported"
+            )
+        return self
 
     @property
     def folder(self) -> Path:

@@ -182,7 +182,9 @@ async def sniff(
 
     Watches every inbox and every outbox key; an undecodable payload is printed
     as such (with the reason) rather than dropped silently. ``ready`` is called
-    once the subscriptions are declared.
+    once the subscriptions are known to every live agent's process: after they
+    are declared, an AMS query goes out on the same links, and each container
+    answers it only after it has handled the declarations that came first.
     """
     stop = stop_requested()
     link = await ZenohLink.open(settings, platform)
@@ -205,6 +207,7 @@ async def sniff(
 
         for kind in ("inbox", "outbox"):
             link.subscribe(link.keys.all(kind)).set_handler(show)
+        await link.query(link.keys.all("ams"))
         ready()
         await wait_first(stop.wait(), enough.wait())
         return 0
@@ -233,9 +236,13 @@ def _garbage(sample: RawSample, error: ACLDecodeError, fmt: OutputFormat) -> str
     return f"{datetime.now().strftime('%H:%M:%S.%f')[:-3]} garbage on {sample.key}: {error}"
 
 
-async def router(settings: ZenohSettings, write: Write) -> int:
-    """Run a zenoh router (zenoh's own router mode) until SIGINT or SIGTERM."""
-    stop = stop_requested()
+async def router(settings: ZenohSettings, write: Write, *, exit_with_parent: bool = False) -> int:
+    """Run a zenoh router (zenoh's own router mode) until SIGINT or SIGTERM.
+
+    With ``exit_with_parent`` (a router started by ``agentrt boot``) it also stops
+    when its stdin reaches EOF, i.e. when boot is gone, even after SIGKILL.
+    """
+    stop = stop_requested(watch_stdin=exit_with_parent)
     session = await asyncio.to_thread(open_session, settings)
     try:
         endpoints = ", ".join(settings.listen) or "zenoh's default endpoints"
