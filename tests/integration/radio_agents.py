@@ -114,7 +114,7 @@ def _message(sender: AID, receiver: AID, text: str) -> bytes:
     )
 
 
-def _reply(inbox: zenoh.Subscriber[zenoh.handlers.FifoChannel[zenoh.Sample]]) -> ACLMessage:
+def _reply(inbox: zenoh.Subscriber[zenoh.handlers.Handler[zenoh.Sample]]) -> ACLMessage:
     """The first message on ``inbox`` that is not a percept from the world."""
     while True:
         message = codec.loads(inbox.recv().payload.to_bytes())
