@@ -17,15 +17,23 @@ The choices the sources leave open, made here **[agentrt]**:
 * **Independence.** Distributions of different methods are independent; node
   qualities combine children's distributions by joint sum/max/min as if
   independent, and cross-agent times are compared as independent variables.
-* **NLE activation** is judged at the target's start: the probability that the
-  source has quality > 0 by then (after ``delay``). Methods are evaluated in order
-  of scheduled start, so a source scheduled to start after the target is treated
-  as not yet done, even if the target ends up starting later than scheduled. A
+* **NLE activation** follows the source's quality over time and is judged at the
+  target's start (``../shared/TAEMS.md`` section 3): an NLE is active with the
+  probability that the source, as it stands at the target's start minus the
+  ``delay``, has quality > 0, so it turns off again when that quality has returned
+  to 0 (a ``q_exactly_one`` task once a second child has quality, a ``q_last``
+  task once a child with quality 0 finished last, or anything above such a task).
+  Only methods that have finished by then count, each with the probability that it
+  has (a method's own quality never drops: it is 0 until it finishes); a task's
+  quality by then is its QAF over that state, so ``q_min``, ``q_sum_all`` and
+  ``q_seq_*`` sources count only once every child finished. Methods are evaluated
+  in order of expected actual start (each agent's own in scheduled order), so a
+  source expected to start after the target is treated as not yet done, and one
+  expected to start earlier is seen even if it was scheduled after the target. A
   method earlier in the same agent's sequence with no delay has always finished by
-  then. A task's quality "by then" is its QAF over its methods, each counted with
-  the probability that it has finished. enables/disables then mix the target's quality with 0; the
+  then. enables/disables then mix the target's quality with 0; the
   facilitates/hinders ratio is ``r = E[Q_source by then] / Qmax(source)`` and the
-  powers are used by their expected values (``../shared/TAEMS.md`` section 3).
+  powers are used by their expected values.
 * **Nonlocal sources** have no timeline here: a commitment on the source
   (``deadline``, ``do``, ``est_and_dl_and_do``) activates the NLE when its result
   is due by the target's expected start, or when it covers the target's whole
@@ -37,14 +45,20 @@ The choices the sources leave open, made here **[agentrt]**:
   (per outcome, by the probability of finishing late).
 * **Resources** are judged on the expected timeline: limits apply when the level
   is out of bounds at the method's expected start or at any point up to its
-  expected finish. To know who overlaps whom, the schedule is evaluated once
-  without limits to get expected times, then again with them. A
+  expected finish, so a limits is inactive again once the level is back within
+  bounds (a non-consumable resource given back, a consumable one replenished). To
+  know who overlaps whom, the schedule is evaluated once without limits to get
+  expected times, then again with them. A
   ``per_time_unit`` amount flows evenly while the method runs; a
   ``duration_independent`` amount is taken (or given) whole at its start. A
   non-consumable resource gets the amount back when the method ends.
 * **QAF timing** (``q_last``, ``q_seq_*``) uses expected start and finish times;
   a task's start is its earliest child start and its finish its latest child
-  finish. A task child counts as finished when any method below it ran.
+  finish. A task child counts as finished when any method below it finished.
+  Children are independent, so when a child may or may not have finished (judged at
+  a target's start) ``q_sum_all`` and ``q_seq_*`` hold with the probability that
+  all did, and ``q_last`` takes each child with the probability that it finished and
+  no child expected to finish after it did.
 * **Schedule duration** is the latest finish over all agents minus the earliest
   scheduled start; **quality** is the sum of the task groups' qualities (or the
   quality of ``root`` when given); **cost** is the sum over executed methods.
@@ -52,6 +66,7 @@ The choices the sources leave open, made here **[agentrt]**:
 
 from __future__ import annotations
 
+import heapq
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -278,24 +293,58 @@ class _Run:
         self.touched: set[str] = set()
 
     def run(self, entries: list[tuple[float, int, str]]) -> dict[str, MethodResult]:
-        """Evaluate every entry in (start, input order) order; each agent is a chain."""
-        last: dict[str, Distribution] = {}
-        for planned, _, label in entries:
+        """Evaluate every method in order of expected actual start; each agent is a chain.
+
+        [agentrt] Each agent runs its entries in (scheduled start, input order) order.
+        Across agents the next method evaluated is the one whose actual start is
+        expected soonest (ties: scheduled start, then input order), so every method
+        expected to start before a target has its result when the target's NLEs are
+        judged, even when the target starts later than scheduled.
+        """
+        chains: dict[str, list[tuple[float, int, str]]] = {}
+        for entry in entries:
+            chains.setdefault(self.index.methods[entry[2]].agent, []).append(entry)
+        ready: list[tuple[float, float, int, str, int, Distribution]] = []
+        for agent, chain in chains.items():
+            self._push(ready, agent, chain, 0, None)
+        while ready:
+            _, planned, _, agent, position, start = heapq.heappop(ready)
+            chain = chains[agent]
+            label = chain[position][2]
             method = self.index.methods[label]
             observed = self.done.get(label)
             if observed is not None:
                 result = _observed_result(method, observed)
             else:
-                result = self._method(method, planned, last.get(method.agent))
+                result = self._method(method, planned, start)
             self.results[label] = result
             self.index.mark_ancestors(label, self.touched)
-            last[method.agent] = result.finish
+            self._push(ready, agent, chain, position + 1, result.finish)
         return self.results
 
-    def _method(self, method: Method, planned: float, after: Distribution | None) -> MethodResult:
-        est, deadline = self.index.window(method.label)
-        floor = max(planned, est)
-        start = after.at_least(floor) if after is not None else Distribution.point(floor)
+    def _push(
+        self,
+        ready: list[tuple[float, float, int, str, int, Distribution]],
+        agent: str,
+        chain: list[tuple[float, int, str]],
+        position: int,
+        after: Distribution | None,
+    ) -> None:
+        """Queue the agent's method at ``position`` with its actual start distribution."""
+        if position >= len(chain):
+            return
+        planned, order, label = chain[position]
+        observed = self.done.get(label)
+        if observed is not None:
+            start = Distribution.point(observed.start)
+        else:
+            est, _ = self.index.window(label)
+            floor = max(planned, est)
+            start = after.at_least(floor) if after is not None else Distribution.point(floor)
+        heapq.heappush(ready, (start.expected, planned, order, agent, position, start))
+
+    def _method(self, method: Method, planned: float, start: Distribution) -> MethodResult:
+        _, deadline = self.index.window(method.label)
         gate = 1.0
         q_factor = d_factor = c_factor = 1.0
         active: list[str] = []
@@ -412,8 +461,7 @@ class _Run:
         source = self.index.nodes[nle.source]
         if source.is_nonlocal:
             return 1.0 if self._covered(source.label, start, finish) else 0.0
-        snapshot = self._snapshot(nle.source, nle, target, start)
-        return snapshot.probability_positive()
+        return self._snapshot(nle.source, nle, target, start).unconditional.probability_positive()
 
     def _ratio(
         self, nle: Interrelationship, target: Method, start: Distribution, finish: float
@@ -424,43 +472,64 @@ class _Run:
         best = self.index.max_quality(nle.source)
         if best <= 0.0:
             return 0.0
-        return min(1.0, self._snapshot(nle.source, nle, target, start).expected / best)
+        snapshot = self._snapshot(nle.source, nle, target, start)
+        return min(1.0, snapshot.unconditional.expected / best)
 
     def _snapshot(
         self, label: str, nle: Interrelationship, target: Method, start: Distribution
-    ) -> Distribution:
-        """Quality of ``label`` as the target sees it at ``start``."""
+    ) -> _Child:
+        """The state of ``label`` as the target sees it at ``start``, after ``delay``.
+
+        [agentrt] The NLE sees the source as it is at the target's start minus the
+        delay: only the methods below it that have finished by then count (each with
+        the probability that it has), and a task's quality is its QAF over that
+        state, so a source whose quality has returned to 0 by then (``q_exactly_one``
+        once a second child has quality, ``q_last`` once a child with quality 0
+        finished last) leaves the NLE inactive, and a source whose QAF needs every
+        child (``q_min``, ``q_sum_all``, ``q_seq_*``) activates it only once they
+        all have finished.
+        """
+        if label not in self.touched:
+            return _NOTHING
         node = self.index.nodes[label]
         if isinstance(node, Method):
             result = self.results.get(label)
             if result is None or label == target.label:
-                return _ZERO
+                return _NOTHING
             p_time = self._finished_by(result, nle, target, start)
             if p_time <= 0.0:
-                return _ZERO
+                return _NOTHING
+            quality = result.quality
             if nle.source_outcome is not None and label == nle.source:
                 parts = [
                     (density, q)
                     for name, density, q in result.outcome_quality
                     if name == nle.source_outcome
                 ]
-                weight = sum(d for d, _ in parts) * p_time
+                weight = sum(d for d, _ in parts)
                 if weight <= 0.0:
-                    return _ZERO
-                quality = Distribution.mixture((d / sum(x for x, _ in parts), q) for d, q in parts)
-            else:
-                weight, quality = p_time, result.quality
-            return quality.or_zero(weight)
-        children = [
-            _Child(
-                self._snapshot(child, nle, target, start).scale(
-                    self.index.nodes[child].weighting_factor
-                ),
-                *self._span(child),
-            )
-            for child in node.subtasks
-        ]
-        return _accumulate(node.qaf, children)
+                    return _NOTHING
+                quality = Distribution.mixture((d / weight, q) for d, q in parts).or_zero(weight)
+            return _Child(quality, p_time, result.expected_start, result.expected_finish)
+        children = []
+        none_done = 1.0
+        begin, end = float("inf"), float("-inf")
+        for child in node.subtasks:
+            state = self._snapshot(child, nle, target, start)
+            if state.done > 0.0:
+                none_done *= 1.0 - state.done
+                begin = min(begin, state.start)
+                end = max(end, state.finish)
+                weight = self.index.nodes[child].weighting_factor
+                if weight != 1.0:
+                    state = _Child(
+                        state.quality.scale(weight), state.done, state.start, state.finish
+                    )
+            children.append(state)
+        done = 1.0 - none_done
+        if done <= 0.0:
+            return _NOTHING
+        return _Child(_given(_accumulate(node.qaf, children), done), done, begin, end)
 
     def _finished_by(
         self, result: MethodResult, nle: Interrelationship, target: Method, start: Distribution
@@ -470,19 +539,33 @@ class _Run:
             return 1.0
         return _probability_le(result.finish + nle.delay, start)
 
-    def _span(self, label: str) -> tuple[bool, float, float]:
-        return _span(self.index, self.results, self.touched, label)
-
 
 @final
 @dataclass(frozen=True, slots=True)
 class _Child:
-    """What a QAF needs to know about one child."""
+    """What a QAF needs to know about one child.
+
+    Attributes:
+        quality: The child's quality given that it counts as finished.
+        done: Probability that it counts as finished (a method: it finished; a task:
+            a method below it finished). In a finished schedule 1.0 or 0.0; judged at
+            a target's start, the chance of having finished by then.
+        start: Expected start of what counts (the earliest finished method below it).
+        finish: Expected finish of what counts (the latest finished method below it).
+    """
 
     quality: Distribution
-    executed: bool
+    done: float
     start: float
     finish: float
+
+    @property
+    def unconditional(self) -> Distribution:
+        """The quality, 0 when not finished."""
+        return self.quality.or_zero(self.done)
+
+
+_NOTHING = _Child(_ZERO, 0.0, 0.0, 0.0)
 
 
 def _span(
@@ -512,48 +595,105 @@ def _span(
 
 
 def _accumulate(qaf: Qaf, children: Sequence[_Child]) -> Distribution:
-    """Apply a QAF to children in listed order (``../shared/TAEMS.md`` section 2)."""
+    """Apply a QAF to children in listed order (``../shared/TAEMS.md`` section 2).
+
+    Children are independent; a child that has not finished has quality 0. The
+    result is the task's quality, 0 where no child finished.
+    """
     if not children:
         return _ZERO
-    if qaf in (Qaf.Q_SUM_ALL, *_SEQUENTIAL) and not all(c.executed for c in children):
-        return _ZERO
-    if qaf in _SEQUENTIAL:
-        for before, after in zip(children, children[1:], strict=False):
-            if after.start + _EPSILON < before.finish:
-                return _ZERO
-    if qaf is Qaf.Q_MIN or qaf is Qaf.Q_SEQ_MIN:
-        result = children[0].quality
+    if qaf in (Qaf.Q_SUM_ALL, *_SEQUENTIAL):
+        every = 1.0
+        for child in children:
+            every *= child.done
+        if every <= 0.0:
+            return _ZERO
+        if qaf in _SEQUENTIAL:
+            for before, after in zip(children, children[1:], strict=False):
+                if after.start + _EPSILON < before.finish:
+                    return _ZERO
+        if qaf is Qaf.Q_SEQ_MIN:
+            result = children[0].quality
+            for child in children[1:]:
+                result = result.minimum(child.quality)
+        elif qaf is Qaf.Q_SEQ_MAX:
+            result = children[0].quality
+            for child in children[1:]:
+                result = result.maximum(child.quality)
+        elif qaf is Qaf.Q_SEQ_LAST:
+            result = _last(children)
+        else:
+            result = _ZERO
+            for child in children:
+                result = result + child.quality
+        return result.or_zero(every)
+    if qaf is Qaf.Q_MIN:
+        result = children[0].unconditional
         for child in children[1:]:
-            result = result.minimum(child.quality)
+            result = result.minimum(child.unconditional)
         return result
-    if qaf is Qaf.Q_MAX or qaf is Qaf.Q_SEQ_MAX:
-        result = children[0].quality
+    if qaf is Qaf.Q_MAX:
+        result = children[0].unconditional
         for child in children[1:]:
-            result = result.maximum(child.quality)
+            result = result.maximum(child.unconditional)
         return result
-    if qaf in (Qaf.Q_SUM, Qaf.Q_SUM_ALL, Qaf.Q_SEQ_SUM):
+    if qaf is Qaf.Q_SUM:
         result = _ZERO
         for child in children:
-            if child.executed:
-                result = result + child.quality
+            if child.done > 0.0:
+                result = result + child.unconditional
         return result
-    if qaf is Qaf.Q_LAST or qaf is Qaf.Q_SEQ_LAST:
-        ran = [c for c in children if c.executed]
-        if not ran:
-            return _ZERO
-        last = ran[0]
-        for child in ran[1:]:
-            if child.finish >= last.finish:
-                last = child
-        return last.quality
+    if qaf is Qaf.Q_LAST:
+        return _last(children)
     return _exactly_one(children)
+
+
+def _last(children: Sequence[_Child]) -> Distribution:
+    """Quality of the child that finished last (ties: the later listed), 0 if none did.
+
+    A child that may not have finished leaves the place to the one that finished
+    before it: each child is last with the probability that it finished and no
+    child expected to finish after it did.
+    """
+    ran = sorted((c for c in children if c.done > 0.0), key=lambda c: c.finish)
+    if not ran:
+        return _ZERO
+    if ran[-1].done >= 1.0:
+        return ran[-1].quality
+    components: list[tuple[float, Distribution]] = []
+    later_missing = 1.0
+    for child in reversed(ran):
+        components.append((later_missing * child.done, child.quality))
+        later_missing *= 1.0 - child.done
+        if later_missing <= 0.0:
+            break
+    if later_missing > 0.0:
+        components.append((later_missing, _ZERO))
+    return Distribution.mixture(components)
+
+
+def _given(quality: Distribution, done: float) -> Distribution:
+    """``quality`` conditioned on the node having finished (inverse of ``or_zero``).
+
+    ``quality`` is 0 with probability at least ``1 - done`` (nothing finished, no
+    quality); that mass is taken off the value 0 and the rest renormalised.
+    """
+    if done >= 1.0:
+        return quality
+    mass = dict(quality.pairs)
+    mass[0.0] = max(0.0, mass.get(0.0, 0.0) - (1.0 - done))
+    total = sum(mass.values())
+    if total <= 0.0:
+        return _ZERO
+    return Distribution((v, p / total) for v, p in mass.items())
 
 
 def _exactly_one(children: Sequence[_Child]) -> Distribution:
     """q_exactly_one: the one child with quality > 0, else 0 (children independent)."""
-    positive = [c.quality.probability_positive() for c in children]
+    qualities = [c.unconditional for c in children]
+    positive = [q.probability_positive() for q in qualities]
     components: list[tuple[float, Distribution]] = []
-    for i, child in enumerate(children):
+    for i in range(len(children)):
         if positive[i] <= 0.0:
             continue
         others = 1.0
@@ -563,7 +703,7 @@ def _exactly_one(children: Sequence[_Child]) -> Distribution:
         weight = positive[i] * others
         if weight <= 0.0:
             continue
-        conditional = Distribution((v, p / positive[i]) for v, p in child.quality if v > 0.0)
+        conditional = Distribution((v, p / positive[i]) for v, p in qualities[i] if v > 0.0)
         components.append((weight, conditional))
     rest = 1.0 - sum(w for w, _ in components)
     if rest > 0.0:
@@ -703,7 +843,7 @@ def _summarise(
                 children.append(
                     _Child(
                         quality_of(child).scale(child_node.weighting_factor),
-                        executed,
+                        1.0 if executed else 0.0,
                         start,
                         finish,
                     )
