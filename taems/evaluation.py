@@ -170,7 +170,8 @@ class Evaluation:
     Both mappings are read-only views: an evaluation is a value.
 
     Attributes:
-        methods: Each scheduled or executed method's result, in execution order.
+        methods: Each scheduled or executed method's result, in order of expected
+            actual start (each agent's in its scheduled order).
         node_quality: Quality distribution of every node of the structure (0 when
             nothing below it ran).
         quality: The schedule's quality distribution.
