@@ -16,6 +16,9 @@ Then, in a booted run of two agent processes, the ACL request/reply round trip
 between them (a pinger and an echo, ``--round-trips`` of them after 100 warm-up
 ones), which is what the topology costs per message.
 
+``--launcher on|off|both`` (default both): agent processes forked from boot's
+pre-imported launcher, or a fresh interpreter each (``launcher = false``).
+
 ``--topology router`` (boot's default: boot is the zenoh router, agents are its
 clients) or ``mesh`` (peers linked directly through gossip); ``--topology both``
 measures one after the other. The load average is printed with the figures.
@@ -109,11 +112,26 @@ def memory_kib(pid: int) -> tuple[int, int]:
     return fields.get("Pss", 0), uss
 
 
-def platform_table(topology: str) -> str:
+def platform_table(topology: str, launcher: bool = True) -> str:
     return (
         f'[platform]\nname = "bench"\nlisten = ["tcp/127.0.0.1:{free_port()}"]\n'
-        f'topology = "{topology}"\n'
+        f'topology = "{topology}"\nlauncher = {str(launcher).lower()}\n'
     )
+
+
+def children_of(pid: int) -> list[str]:
+    return subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout.split()
+
+
+def agent_processes(pid: int) -> list[str]:
+    """The agent processes under boot ``pid``: its children, or its launcher's."""
+    found = []
+    for child in children_of(pid):
+        if b"agentrt.boot.launcher" in Path(f"/proc/{child}/cmdline").read_bytes():
+            found += children_of(int(child))  # forked children keep the launcher's argv
+        else:
+            found.append(child)
+    return found
 
 
 def cpu_s(pid: int) -> float:
@@ -126,9 +144,9 @@ Run = tuple[float, float, tuple[int, int], float]
 """(wall s, reported s, (PSS, USS) KiB, CPU s of one agent process)."""
 
 
-def one_run(folder: Path, agents: int, topology: str) -> Run:
+def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
     toml = folder / "boot.toml"
-    lines = [platform_table(topology)]
+    lines = [platform_table(topology, launcher)]
     for i in range(agents):
         lines.append(f'[[agents]]\nname = "a{i}"\nclass = "idle:Idle"\n')
     toml.write_text("\n".join(lines))
@@ -148,9 +166,8 @@ def one_run(folder: Path, agents: int, topology: str) -> Run:
                 wall = time.perf_counter() - start
                 reported = float(re.findall(r"\(([\d.]+) s\)", line)[0])
                 break
-        children = subprocess.run(
-            ["pgrep", "-P", str(boot.pid)], capture_output=True, text=True
-        ).stdout.split()
+        children = agent_processes(boot.pid)
+        assert len(children) == agents, children
         memory = memory_kib(int(children[0]))
         cpu = statistics.median(cpu_s(int(pid)) for pid in children)
     finally:
@@ -163,11 +180,11 @@ def one_run(folder: Path, agents: int, topology: str) -> Run:
     return wall, reported, memory, cpu
 
 
-def round_trip(folder: Path, topology: str, round_trips: int) -> str:
+def round_trip(folder: Path, topology: str, round_trips: int, launcher: bool) -> str:
     """Boot a pinger and an echo (two processes); the pinger's RTT line."""
     toml = folder / "rtt.toml"
     toml.write_text(
-        platform_table(topology)
+        platform_table(topology, launcher)
         + '[[agents]]\nname = "echo"\nclass = "idle:EchoAgent"\n'
         + '[[agents]]\nname = "pinger"\nclass = "idle:Pinger"\n'
         + f"args = {{ round_trips = {round_trips} }}\n"
@@ -203,27 +220,37 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--round-trips", type=int, default=2000)
     parser.add_argument("--topology", choices=("router", "mesh", "both"), default="router")
+    parser.add_argument("--launcher", choices=("on", "off", "both"), default="both")
     args = parser.parse_args()
     topologies = ("router", "mesh") if args.topology == "both" else (args.topology,)
+    launchers = (True, False) if args.launcher == "both" else (args.launcher == "on",)
+    medians: dict[bool, float] = {}
     for topology in topologies:
-        measure(args, topology)
+        for launcher in launchers:
+            medians[launcher] = measure(args, topology, launcher)
+        if len(medians) == 2:
+            print(
+                f"  launcher vs a fresh interpreter per process ({topology!r}): "
+                f"{medians[False] / medians[True]:.2f}x faster"
+            )
     return 0
 
 
-def measure(args: argparse.Namespace, topology: str) -> None:
+def measure(args: argparse.Namespace, topology: str, launcher: bool) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         (folder / "idle.py").write_text(AGENT_MODULE)
         before = load()
-        runs = [one_run(folder, args.agents, topology) for _ in range(args.runs)]
+        runs = [one_run(folder, args.agents, topology, launcher) for _ in range(args.runs)]
         after = load()
-        rtt = round_trip(folder, topology, args.round_trips)
+        rtt = round_trip(folder, topology, args.round_trips, launcher)
     walls = [r[0] for r in runs]
     reported = [r[1] for r in runs]
     pss, uss = runs[-1][2]
     wall = statistics.median(walls)
     print(
         f"agentrt boot of {args.agents} single-agent processes, topology {topology!r}, "
+        f"{'forked by the launcher' if launcher else 'a fresh interpreter each'}, "
         f"{args.runs} runs (load average before {before}, after {after}):"
     )
     print(
@@ -250,6 +277,7 @@ def measure(args: argparse.Namespace, topology: str) -> None:
     )
     print("  exit code after SIGTERM: 0, no process left (checked every run)")
     print(f"  ACL request/reply between two booted agent processes: {rtt}")
+    return wall
 
 
 if __name__ == "__main__":

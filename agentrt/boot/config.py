@@ -108,6 +108,9 @@ class PlatformSpec(_Model):
     listen: tuple[str, ...] = ()
     connect: tuple[str, ...] = ()
     multicast_scouting: bool = False
+    launcher: bool = True
+    """Fork agent processes from a pre-imported launcher (:mod:`agentrt.boot.launcher`);
+    ``false`` starts a fresh interpreter for each (slower to boot, nothing shared)."""
 
     @field_validator("name")
     @classmethod

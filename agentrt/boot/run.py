@@ -31,10 +31,12 @@ from dataclasses import replace
 from pathlib import Path
 
 from agentrt.boot.config import BootConfig, BootConfigError, load_boot_config
+from agentrt.boot.launcher import Launcher
 from agentrt.boot.specs import agents_json, free_port, reachable, restart_policy, same_host
 from agentrt.boot.stopping import stop_requested
 from agentrt.boot.supervisor import ProcessSpec, Supervisor
 from agentrt.boot.tools import Write
+from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_link import ZenohLink
 
 __all__ = ["boot", "process_specs"]
@@ -63,12 +65,34 @@ async def boot(path: Path, *, duration: float | None, write: Write) -> int:
     with tempfile.TemporaryDirectory(prefix="agentrt-boot-") as folder:
         if settings.mode == "router" and not settings.multicast_scouting:
             settings = replace(settings, config_file=_no_scouting_delay(Path(folder)))
-        link = await ZenohLink.open(settings, config.platform.name)
+        launcher, link = await _open(config, settings)
     try:
-        supervisor = Supervisor(link, say=write)
+        supervisor = Supervisor(link, say=write, launcher=launcher)
         return await supervisor.run(process_specs(config, listen), stop, duration=duration)
     finally:
+        if launcher is not None:
+            await launcher.aclose()
         link.close()
+
+
+async def _open(config: BootConfig, settings: ZenohSettings) -> tuple[Launcher | None, ZenohLink]:
+    """Start the launcher (if configured) while boot's own zenoh endpoint opens.
+
+    The launcher's imports and the router's open overlap; if either fails, the
+    other is closed before the error propagates.
+    """
+    if not config.platform.launcher:
+        return None, await ZenohLink.open(settings, config.platform.name)
+    launcher, link = await asyncio.gather(
+        Launcher.start(), ZenohLink.open(settings, config.platform.name), return_exceptions=True
+    )
+    if isinstance(launcher, BaseException) or isinstance(link, BaseException):
+        if isinstance(launcher, Launcher):
+            await launcher.aclose()
+        if isinstance(link, ZenohLink):
+            link.close()
+        raise launcher if isinstance(launcher, BaseException) else link  # type: ignore[misc]
+    return launcher, link
 
 
 def _no_scouting_delay(folder: Path) -> Path:

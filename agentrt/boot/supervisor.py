@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from typing import Final, final
 
 from agentrt.boot.config import RestartPolicy
+from agentrt.boot.launcher import LaunchedProcess, Launcher
 from agentrt.transport.zenoh_bridge import BridgeClosedError
 from agentrt.transport.zenoh_link import Presence, PresenceStream, ZenohLink
 
@@ -63,7 +64,7 @@ class ProcessSpec:
 @dataclass(slots=True)
 class _Child:
     spec: ProcessSpec
-    process: asyncio.subprocess.Process
+    process: asyncio.subprocess.Process | LaunchedProcess
     restarts: int = 0
     running: bool = True
 
@@ -87,6 +88,7 @@ class Supervisor:
         *,
         env: Mapping[str, str] | None = None,
         say: Callable[[str], None] = print,
+        launcher: Launcher | None = None,
     ) -> None:
         """Supervise on ``link``'s platform.
 
@@ -94,8 +96,12 @@ class Supervisor:
             link: the boot's own zenoh link, used to watch the AMS.
             env: the children's environment (default: inherited).
             say: where progress lines go (one line per event).
+            launcher: forks the agent processes it can run (see
+                :meth:`Launcher.handles`) instead of starting a new interpreter
+                for each; the caller owns it and closes it after :meth:`run`.
         """
         self._link = link
+        self._launcher = launcher
         self._env = dict(env) if env is not None else None
         self._say = say
         self._children: dict[str, _Child] = {}
@@ -234,16 +240,18 @@ class Supervisor:
         return None
 
     async def _start(self, spec: ProcessSpec) -> None:
-        process = await asyncio.create_subprocess_exec(
-            *spec.argv,
-            stdin=asyncio.subprocess.PIPE,
-            env=dict(spec.env) if spec.env is not None else self._env,
-            start_new_session=True,
-        )
+        env = dict(spec.env) if spec.env is not None else self._env
+        process: asyncio.subprocess.Process | LaunchedProcess
+        if self._launcher is not None and self._launcher.handles(spec.argv):
+            process = await self._launcher.launch(spec.argv, env)
+        else:
+            process = await asyncio.create_subprocess_exec(
+                *spec.argv, stdin=asyncio.subprocess.PIPE, env=env, start_new_session=True
+            )
         self._children[spec.key] = _Child(spec, process)
         self._spawn(self._watch(spec.key, process))
 
-    async def _watch(self, key: str, process: asyncio.subprocess.Process) -> None:
+    async def _watch(self, key: str, process: asyncio.subprocess.Process | LaunchedProcess) -> None:
         returncode = await process.wait()
         await self._events.put(_Exited(key, returncode))
 
