@@ -4,7 +4,8 @@
 starts each agent group in its own OS process (:func:`run_agents` is what such a
 process runs) and supervises them (:class:`Supervisor`). A boot file with a
 ``[world]`` table runs behind a router that enforces the radio gate
-(:func:`radio_plan`, :class:`RadioPlan`). The tools behind
+(:func:`radio_plan`, :class:`RadioPlan`). Without one, agent processes are forked
+from a pre-imported :class:`Launcher` that never opens zenoh. The tools behind
 ``agentrt ps``, ``df``, ``send``, ``sniff`` and ``router`` are in
 :mod:`agentrt.boot.tools`.
 
@@ -28,6 +29,7 @@ if TYPE_CHECKING:
         WorldSpec,
         load_boot_config,
     )
+    from agentrt.boot.launcher import LaunchedProcess, Launcher
     from agentrt.boot.process import AgentLaunch, AgentLoadError, load_agent_class, run_agents
     from agentrt.boot.radio import RadioPlan, RouterError, radio_plan
     from agentrt.boot.run import boot
@@ -40,6 +42,8 @@ __all__ = [
     "AgentSpec",
     "BootConfig",
     "BootConfigError",
+    "LaunchedProcess",
+    "Launcher",
     "PlatformSpec",
     "ProcessSpec",
     "RadioPlan",
@@ -65,6 +69,8 @@ _HOME = {
     "Topology": "config",
     "WorldSpec": "config",
     "load_boot_config": "config",
+    "LaunchedProcess": "launcher",
+    "Launcher": "launcher",
     "AgentLaunch": "process",
     "AgentLoadError": "process",
     "load_agent_class": "process",

@@ -36,12 +36,16 @@ import select
 import signal
 import sys
 from collections.abc import Mapping, Sequence
-from typing import Final, final
+from typing import IO, Final, final
 
-__all__ = ["LaunchedProcess", "Launcher"]
+__all__ = ["LaunchedProcess", "Launcher", "LauncherGoneError"]
 
 MODULE: Final = "agentrt.boot.process"
 """The only module the launcher runs; specs that run anything else are exec'd as usual."""
+
+
+class LauncherGoneError(RuntimeError):
+    """The launcher process has exited, so it cannot fork any more children."""
 
 
 @final
@@ -130,6 +134,11 @@ class Launcher:
         )
         return cls(process, replies, transport)
 
+    @property
+    def pid(self) -> int:
+        """The launcher process's pid."""
+        return self._process.pid
+
     @staticmethod
     def handles(argv: Sequence[str]) -> bool:
         """Whether ``argv`` runs an agent process with this interpreter (so it can be forked)."""
@@ -139,8 +148,10 @@ class Launcher:
         """Fork an agent process running ``argv`` (see :meth:`handles`) with ``env``.
 
         Raises:
-            RuntimeError: the launcher is gone.
+            LauncherGoneError: the launcher is gone.
         """
+        if self._reader.done():
+            raise LauncherGoneError("the agent launcher exited")
         request_id = self._next_id
         self._next_id += 1
         future: asyncio.Future[int] = asyncio.get_running_loop().create_future()
@@ -148,8 +159,12 @@ class Launcher:
         line = json.dumps({"id": request_id, "args": list(argv[3:]), "env": env})
         stdin = self._process.stdin
         assert stdin is not None
-        stdin.write(line.encode() + b"\n")
-        await stdin.drain()
+        try:
+            stdin.write(line.encode() + b"\n")
+            await stdin.drain()
+        except (ConnectionError, RuntimeError) as error:
+            self._pending.pop(request_id, None)
+            raise LauncherGoneError(f"the agent launcher exited: {error}") from None
         pid = await future
         child = LaunchedProcess(pid)
         self._children[pid] = child
@@ -166,10 +181,10 @@ class Launcher:
                 child._ended(reply["code"])
             else:  # ended before launch() saw its pid
                 self._early[reply["pid"]] = reply["code"]
-        gone = RuntimeError("the agent launcher exited")
+        gone = LauncherGoneError("the agent launcher exited")
         for future in self._pending.values():
             future.set_exception(gone)
-        for child in self._children.values():
+        for child in self._children.values():  # orphans: they stop at stdin EOF
             child._ended(-signal.SIGKILL)
 
     async def aclose(self) -> None:
@@ -193,6 +208,7 @@ def _run_child(args: Sequence[str], env: Mapping[str, str] | None, stdin_fd: int
             os.environ.clear()
             os.environ.update(env)
         signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         from agentrt.boot import process
 
         code = process.main(args)
@@ -212,6 +228,30 @@ def _single_threaded() -> bool:
     return len(os.listdir("/proc/self/task")) == 1
 
 
+def _fork_child(
+    args: Sequence[str],
+    env: Mapping[str, str] | None,
+    writers: dict[int, int],
+    pidfds: dict[int, int],
+    reply: IO[str],
+) -> int:
+    """Fork one agent process; record its stdin writer and pidfd; return its pid."""
+    if not _single_threaded():
+        raise RuntimeError("the launcher has threads (a zenoh session?); not forking")
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(write_end)
+        for fd in [*writers.values(), *pidfds]:
+            os.close(fd)
+        reply.close()
+        _run_child(args, env, read_end)
+    os.close(read_end)
+    writers[pid] = write_end
+    pidfds[os.pidfd_open(pid)] = pid
+    return pid
+
+
 def serve(reply_fd: int) -> int:
     """The launcher's loop: fork on request, report ends, exit at stdin EOF."""
     import agentrt.boot.process  # noqa: F401  (the imports every child would pay for)
@@ -219,37 +259,25 @@ def serve(reply_fd: int) -> int:
     writers: dict[int, int] = {}  # child pid -> write end of its stdin pipe
     pidfds: dict[int, int] = {}  # pidfd -> child pid
     reply = os.fdopen(reply_fd, "w", buffering=1)
-    commands = sys.stdin.buffer
+    pending = b""  # read from stdin with os.read: a buffered reader would hide lines from select
     open_stdin = True
     while open_stdin or pidfds:
         watched = [*pidfds, *([0] if open_stdin else [])]
         readable, _, _ = select.select(watched, [], [])
         for fd in readable:
             if fd == 0:
-                line = commands.readline()
-                if not line:
+                data = os.read(0, 65536)
+                if not data:
                     open_stdin = False
                     for writer in writers.values():
                         os.close(writer)
                     writers.clear()
                     continue
-                request = json.loads(line)
-                if not _single_threaded():
-                    raise RuntimeError("the launcher has threads (a zenoh session?); not forking")
-                read_end, write_end = os.pipe()
-                pid = os.fork()
-                if pid == 0:
-                    os.close(write_end)
-                    for writer in writers.values():
-                        os.close(writer)
-                    for pidfd in pidfds:
-                        os.close(pidfd)
-                    reply.close()
-                    _run_child(request["args"], request["env"], read_end)
-                os.close(read_end)
-                writers[pid] = write_end
-                pidfds[os.pidfd_open(pid)] = pid
-                reply.write(json.dumps({"id": request["id"], "pid": pid}) + "\n")
+                *lines, pending = (pending + data).split(b"\n")
+                for line in lines:
+                    request = json.loads(line)
+                    pid = _fork_child(request["args"], request["env"], writers, pidfds, reply)
+                    reply.write(json.dumps({"id": request["id"], "pid": pid}) + "\n")
             else:
                 pid = pidfds.pop(fd)
                 os.close(fd)
@@ -269,7 +297,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agentrt.boot.launcher")
     parser.add_argument("--reply-fd", type=int, required=True)
     args = parser.parse_args(argv)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # boot stops the children; EOF stops us
+    # Boot signals the children itself; the launcher ends at stdin EOF, once boot
+    # is gone, so a signal to boot's whole process group does not orphan them.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     return serve(args.reply_fd)
 
 

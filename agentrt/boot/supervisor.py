@@ -1,14 +1,17 @@
 """The boot supervisor: start agent processes, wait until they are live, restart, stop.
 
 The supervisor owns the child processes of one ``agentrt boot`` and nothing else:
-it starts them with :func:`asyncio.create_subprocess_exec` (never ``fork`` after
-zenoh is open: a forked child's session hangs), learns that their agents are live
-from the platform's liveliness tokens (the AMS), applies each process's restart
+it starts them with :func:`asyncio.create_subprocess_exec` or, when boot has one,
+forks them from a :class:`~agentrt.boot.launcher.Launcher` that never opened
+zenoh (never ``fork`` after zenoh is open: a forked child's session hangs),
+learns that their agents are live from the platform's liveliness tokens (the
+AMS), applies each process's restart
 policy when it ends, and on stop terminates every child (SIGTERM, then SIGKILL
 after a grace period), so no process outlives the boot.
 
-Children get a pipe on stdin that they never write to; when it reaches EOF the
-boot is gone (even after SIGKILL), and they shut down by themselves.
+Children get a pipe on stdin that nobody writes to; when it reaches EOF the
+boot (or the launcher, which ends with boot) is gone, even after SIGKILL, and
+they shut down by themselves.
 
 Of :mod:`agentrt.boot`, only this module creates tasks: one per child
 process (its exit watcher) and one for the AMS view, all ended by :meth:`Supervisor.run`.
@@ -26,7 +29,7 @@ from dataclasses import dataclass, field
 from typing import Final, final
 
 from agentrt.boot.config import RestartPolicy
-from agentrt.boot.launcher import LaunchedProcess, Launcher
+from agentrt.boot.launcher import LaunchedProcess, Launcher, LauncherGoneError
 from agentrt.transport.zenoh_bridge import BridgeClosedError
 from agentrt.transport.zenoh_link import Presence, PresenceStream, ZenohLink
 
@@ -241,10 +244,15 @@ class Supervisor:
 
     async def _start(self, spec: ProcessSpec) -> None:
         env = dict(spec.env) if spec.env is not None else self._env
-        process: asyncio.subprocess.Process | LaunchedProcess
+        process: asyncio.subprocess.Process | LaunchedProcess | None
+        process = None
         if self._launcher is not None and self._launcher.handles(spec.argv):
-            process = await self._launcher.launch(spec.argv, env)
-        else:
+            try:
+                process = await self._launcher.launch(spec.argv, env)
+            except LauncherGoneError as error:
+                _log.warning("%s; starting agent processes without it from now on", error)
+                self._launcher = None
+        if process is None:
             process = await asyncio.create_subprocess_exec(
                 *spec.argv, stdin=asyncio.subprocess.PIPE, env=env, start_new_session=True
             )

@@ -17,8 +17,9 @@ import agentrt.transport.zenoh_transport
 def test_boot_exports() -> None:
     assert sorted(agentrt.boot.__all__) == [
         "AgentLaunch", "AgentLoadError", "AgentSpec", "BootConfig", "BootConfigError",
-        "PlatformSpec", "ProcessSpec", "RadioPlan", "RestartPolicy", "RouterError",
-        "Supervisor", "Topology", "WorldSpec", "boot", "load_agent_class", "load_boot_config",
+        "LaunchedProcess", "Launcher", "PlatformSpec", "ProcessSpec", "RadioPlan",
+        "RestartPolicy", "RouterError", "Supervisor", "Topology", "WorldSpec", "boot",
+        "load_agent_class", "load_boot_config",
         "radio_plan", "run_agents", "stop_requested",
     ]  # fmt: skip
     for name in agentrt.boot.__all__:
