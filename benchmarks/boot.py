@@ -140,8 +140,8 @@ def cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-Run = tuple[float, float, tuple[int, int], float]
-"""(wall s, reported s, (PSS, USS) KiB, CPU s of one agent process)."""
+Run = tuple[float, float, tuple[int, int], float, float]
+"""(wall s, reported s, (PSS, USS) KiB, CPU s of one agent process, CPU s of boot)."""
 
 
 def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
@@ -170,6 +170,7 @@ def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
         assert len(children) == agents, children
         memory = memory_kib(int(children[0]))
         cpu = statistics.median(cpu_s(int(pid)) for pid in children)
+        boot_cpu = cpu_s(boot.pid)
     finally:
         boot.send_signal(signal.SIGTERM)
         code = boot.wait(timeout=60)
@@ -177,7 +178,7 @@ def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
     left = [pid for pid in children if Path(f"/proc/{pid}").exists()]
     if code != 0 or left:
         raise RuntimeError(f"boot exited {code}, children left: {left}")
-    return wall, reported, memory, cpu
+    return wall, reported, memory, cpu, boot_cpu
 
 
 def round_trip(folder: Path, topology: str, round_trips: int, launcher: bool) -> str:
@@ -267,6 +268,8 @@ def measure(args: argparse.Namespace, topology: str, launcher: bool) -> float:
         f"  CPU per agent process until all live: median {cpu:.2f} s; "
         f"{args.agents} x that / {cores} cores = {args.agents * cpu / cores:.2f} s"
     )
+    boot_cpu = statistics.median(r[4] for r in runs)
+    print(f"  CPU of boot itself (router, supervisor, imports) until all live: {boot_cpu:.2f} s")
     print(
         f"  ratio to the target 3 s: {wall / TARGET_S:.2f}"
         f" ({'met' if wall <= TARGET_S else 'NOT met'})"

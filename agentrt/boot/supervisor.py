@@ -160,8 +160,8 @@ class Supervisor:
                 return code
             self._say(f"world live on platform {self._link.keys.platform!r}")
         started = time.monotonic()
-        for spec in specs:
-            await self._start(spec)
+        # All at once: launcher requests are pipelined rather than one round trip each.
+        await asyncio.gather(*(self._start(spec) for spec in specs))
         names = tuple(name for spec in specs for name in spec.agents)
         code = await self._await_live(names, stopped, world)
         if code is not None:

@@ -51,6 +51,7 @@ def test_a_good_file_loads_with_defaults_groups_and_resolved_paths(tmp_path: Pat
     assert config.world is None
     assert config.platform.topology == "router"
     assert config.platform.settings().mode == "router"
+    assert config.platform.launcher is True
 
 
 WORLD = """
@@ -111,6 +112,7 @@ def test_topology_router_is_the_default_and_mesh_allows_other_modes(tmp_path: Pa
         ),
         (('restart = "on-failure"', 'restart = "always"'), "agents[0].restart: Input should be"),
         (('name = "demo"', ""), "platform.name: Field required"),
+        (('name = "demo"', 'name = "demo"\nlauncher = 3'), "platform.launcher: Input should be"),
     ],
 )
 def test_errors_name_file_key_and_reason(

@@ -79,13 +79,21 @@ def gone(pid: int) -> bool:
     return not Path(f"/proc/{pid}").exists()
 
 
+def parent(pid: int) -> int:
+    return int(Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[1])
+
+
+@pytest.mark.parametrize("launcher", [True, False], ids=["launcher", "exec"])
 async def test_boot_starts_restarts_and_stops_on_sigterm_leaving_no_process(
-    processes: Processes,
+    processes: Processes, launcher: bool
 ) -> None:
     endpoint = free_endpoint()
     marker = processes.folder / "flaky.marker"
     toml = processes.folder / "boot.toml"
-    toml.write_text(BOOT.format(platform=PLATFORM, endpoint=endpoint, marker=marker))
+    text = BOOT.format(platform=PLATFORM, endpoint=endpoint, marker=marker)
+    if not launcher:
+        text = text.replace("[[agents]]", "launcher = false\n\n[[agents]]", 1)
+    toml.write_text(text)
     boot = start_boot(processes.folder, "--agents", str(toml))
     try:
         lines = await read_until(boot, "all 4 agents live")
@@ -102,6 +110,11 @@ async def test_boot_starts_restarts_and_stops_on_sigterm_leaving_no_process(
         assert rows["twin-a"]["pid"] == rows["twin-b"]["pid"]
         pids = {row["pid"] for row in rows.values()}
         assert len(pids) == 3 and boot.pid not in pids
+        # Forked by boot's launcher (a child of boot), or started by boot itself.
+        parents = {parent(pid) for pid in pids}
+        assert len(parents) == 1
+        assert (parents != {boot.pid}) is launcher
+        assert parent(parents.pop()) == boot.pid or not launcher
 
         reply = await run_cli(
             processes.folder,
