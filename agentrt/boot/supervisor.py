@@ -161,7 +161,12 @@ class Supervisor:
             self._say(f"world live on platform {self._link.keys.platform!r}")
         started = time.monotonic()
         # All at once: launcher requests are pipelined rather than one round trip each.
-        await asyncio.gather(*(self._start(spec) for spec in specs))
+        # Every start finishes (so every started process is known to _stop_all)
+        # before a failure propagates.
+        results = await asyncio.gather(*(self._start(s) for s in specs), return_exceptions=True)
+        for result in results:
+            if isinstance(result, BaseException):
+                raise result
         names = tuple(name for spec in specs for name in spec.agents)
         code = await self._await_live(names, stopped, world)
         if code is not None:
