@@ -167,6 +167,7 @@ def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
                 reported = float(re.findall(r"\(([\d.]+) s\)", line)[0])
                 break
         children = agent_processes(boot.pid)
+        everyone = [*children_of(boot.pid), *children]  # with the launcher, if any
         assert len(children) == agents, children
         memory = memory_kib(int(children[0]))
         cpu = statistics.median(cpu_s(int(pid)) for pid in children)
@@ -175,7 +176,7 @@ def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
         boot.send_signal(signal.SIGTERM)
         code = boot.wait(timeout=60)
         boot.stdout.close()
-    left = [pid for pid in children if Path(f"/proc/{pid}").exists()]
+    left = [pid for pid in everyone if Path(f"/proc/{pid}").exists()]
     if code != 0 or left:
         raise RuntimeError(f"boot exited {code}, children left: {left}")
     return wall, reported, memory, cpu, boot_cpu
