@@ -170,6 +170,8 @@ class Launcher:
         self._children[pid] = child
         if pid in self._early:
             child._ended(self._early.pop(pid))
+        elif self._reader.done():  # the launcher went away before reporting its end
+            child._ended(-signal.SIGKILL)
         return child
 
     async def _read(self) -> None:
