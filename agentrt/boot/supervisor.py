@@ -1,14 +1,17 @@
 """The boot supervisor: start agent processes, wait until they are live, restart, stop.
 
 The supervisor owns the child processes of one ``agentrt boot`` and nothing else:
-it starts them with :func:`asyncio.create_subprocess_exec` (never ``fork`` after
-zenoh is open: a forked child's session hangs), learns that their agents are live
-from the platform's liveliness tokens (the AMS), applies each process's restart
+it starts them with :func:`asyncio.create_subprocess_exec` or, when boot has one,
+forks them from a :class:`~agentrt.boot.launcher.Launcher` that never opened
+zenoh (never ``fork`` after zenoh is open: a forked child's session hangs),
+learns that their agents are live from the platform's liveliness tokens (the
+AMS), applies each process's restart
 policy when it ends, and on stop terminates every child (SIGTERM, then SIGKILL
 after a grace period), so no process outlives the boot.
 
-Children get a pipe on stdin that they never write to; when it reaches EOF the
-boot is gone (even after SIGKILL), and they shut down by themselves.
+Children get a pipe on stdin that nobody writes to; when it reaches EOF the
+boot (or the launcher, which ends with boot) is gone, even after SIGKILL, and
+they shut down by themselves.
 
 Of :mod:`agentrt.boot`, only this module creates tasks: one per child
 process (its exit watcher) and one for the AMS view, all ended by :meth:`Supervisor.run`.
@@ -26,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Final, final
 
 from agentrt.boot.config import RestartPolicy
+from agentrt.boot.launcher import LaunchedProcess, Launcher, LauncherGoneError
 from agentrt.transport.zenoh_bridge import BridgeClosedError
 from agentrt.transport.zenoh_link import Presence, PresenceStream, ZenohLink
 
@@ -63,7 +67,7 @@ class ProcessSpec:
 @dataclass(slots=True)
 class _Child:
     spec: ProcessSpec
-    process: asyncio.subprocess.Process
+    process: asyncio.subprocess.Process | LaunchedProcess
     restarts: int = 0
     running: bool = True
 
@@ -87,6 +91,7 @@ class Supervisor:
         *,
         env: Mapping[str, str] | None = None,
         say: Callable[[str], None] = print,
+        launcher: Launcher | None = None,
     ) -> None:
         """Supervise on ``link``'s platform.
 
@@ -94,8 +99,12 @@ class Supervisor:
             link: the boot's own zenoh link, used to watch the AMS.
             env: the children's environment (default: inherited).
             say: where progress lines go (one line per event).
+            launcher: forks the agent processes it can run (see
+                :meth:`Launcher.handles`) instead of starting a new interpreter
+                for each; the caller owns it and closes it after :meth:`run`.
         """
         self._link = link
+        self._launcher = launcher
         self._env = dict(env) if env is not None else None
         self._say = say
         self._children: dict[str, _Child] = {}
@@ -151,8 +160,13 @@ class Supervisor:
                 return code
             self._say(f"world live on platform {self._link.keys.platform!r}")
         started = time.monotonic()
-        for spec in specs:
-            await self._start(spec)
+        # All at once: launcher requests are pipelined rather than one round trip each.
+        # Every start finishes (so every started process is known to _stop_all)
+        # before a failure propagates.
+        results = await asyncio.gather(*(self._start(s) for s in specs), return_exceptions=True)
+        for result in results:
+            if isinstance(result, BaseException):
+                raise result
         names = tuple(name for spec in specs for name in spec.agents)
         code = await self._await_live(names, stopped, world)
         if code is not None:
@@ -234,16 +248,23 @@ class Supervisor:
         return None
 
     async def _start(self, spec: ProcessSpec) -> None:
-        process = await asyncio.create_subprocess_exec(
-            *spec.argv,
-            stdin=asyncio.subprocess.PIPE,
-            env=dict(spec.env) if spec.env is not None else self._env,
-            start_new_session=True,
-        )
+        env = dict(spec.env) if spec.env is not None else self._env
+        process: asyncio.subprocess.Process | LaunchedProcess | None
+        process = None
+        if self._launcher is not None and self._launcher.handles(spec.argv):
+            try:
+                process = await self._launcher.launch(spec.argv, env)
+            except LauncherGoneError as error:
+                _log.warning("%s; starting agent processes without it from now on", error)
+                self._launcher = None
+        if process is None:
+            process = await asyncio.create_subprocess_exec(
+                *spec.argv, stdin=asyncio.subprocess.PIPE, env=env, start_new_session=True
+            )
         self._children[spec.key] = _Child(spec, process)
         self._spawn(self._watch(spec.key, process))
 
-    async def _watch(self, key: str, process: asyncio.subprocess.Process) -> None:
+    async def _watch(self, key: str, process: asyncio.subprocess.Process | LaunchedProcess) -> None:
         returncode = await process.wait()
         await self._events.put(_Exited(key, returncode))
 
