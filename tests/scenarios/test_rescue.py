@@ -123,6 +123,12 @@ def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
     for file in SCENARIOS.glob("rescue*"):
         if file.suffix in {".py", ".toml", ".ttaems"}:
             shutil.copy(file, tmp_path / file.name)
+    # A loaded machine slows the agents, not the world's clock: give the run more
+    # simulated time than the scenario's own budget so the test checks completion.
+    world_file = tmp_path / "rescue.world.toml"
+    world_text = world_file.read_text(encoding="utf-8")
+    assert "max_time = 120" in world_text
+    world_file.write_text(world_text.replace("max_time = 120", "max_time = 600"), encoding="utf-8")
     boot_file = tmp_path / "rescue.toml"
     text = boot_file.read_text(encoding="utf-8")
     text = text.replace(
