@@ -183,11 +183,14 @@ async def _run(agent: Agent, behaviour: Behaviour) -> None:
     await behaviour.on_start()
     first = True
     while not behaviour.done:
-        # Yield between steps (fairness), not before the first: the task just started.
+        # Yield between steps (fairness), not before the first: the task just started,
+        # and not after a step that already waited for a message (it gave the loop
+        # its turn then; one more pass per message would only add latency).
         if first and agent._may_step_now():
             first = False
-        elif not await agent._checkpoint():
+        elif not await agent._checkpoint(yielded=behaviour._waited):
             return
+        behaviour._waited = False
         await behaviour.step()
     await behaviour.on_end()
 

@@ -369,13 +369,19 @@ class Agent:
         """Whether a behaviour may take a step without waiting (not suspended or deleted)."""
         return self._state is not AgentState.SUSPENDED and not self._delete_requested
 
-    async def _checkpoint(self) -> bool:
-        """Between steps: yield, wait out a suspension; False once deletion is asked."""
+    async def _checkpoint(self, yielded: bool = False) -> bool:
+        """Between steps: yield, wait out a suspension; False once deletion is asked.
+
+        Args:
+            yielded: the step just ended already gave the loop a turn (it waited
+                for a message), so no extra pass is made; every step still
+                yields at least once, which is what keeps behaviours fair.
+        """
         if self._delete_requested:
             return False
         if self._state is AgentState.SUSPENDED:
             await self._resumed.wait()
-        else:
+        elif not yielded:
             await asyncio.sleep(0)
         return not self._delete_requested
 

@@ -43,6 +43,7 @@ from agentrt import (  # noqa: E402
     OneShotBehaviour,
     Performative,
 )
+from agentrt.acl import codec  # noqa: E402
 from agentrt.transport import event_loop  # noqa: E402
 from agentrt.transport.zenoh_bridge import LoopBridge  # noqa: E402
 from agentrt.transport.zenoh_config import ZenohSettings, open_session  # noqa: E402
@@ -418,6 +419,23 @@ async def acl_echo(connect: str, max_flood: int) -> int:
     return 0
 
 
+def acl_content(sender: AID, receiver: AID) -> str:
+    """Content that makes the benchmark's encoded request as long as the raw ``PAYLOAD``.
+
+    Like with like: both rows then put the same number of bytes on the wire
+    (the reply, INFORM with the same content, differs by a few bytes).
+    """
+    envelope = ACLMessage(
+        Performative.REQUEST,
+        sender=sender,
+        receivers=(receiver,),
+        content="",
+        conversation_id="bench",
+        reply_with="r0000",
+    )
+    return "x" * max(0, len(PAYLOAD) - len(codec.dumps(envelope)))
+
+
 class Driver(OneShotBehaviour):
     def __init__(self, round_trips: int, messages: int, done: asyncio.Future[dict[str, float]]):
         super().__init__()
@@ -425,7 +443,7 @@ class Driver(OneShotBehaviour):
 
     async def run(self) -> None:
         echo = AID("echo", "bench")
-        content = "x" * 200
+        content = acl_content(self.agent.aid, echo)
         rtts: list[float] = []
         for i in range(self.round_trips + 100):
             start = time.perf_counter()
@@ -435,7 +453,7 @@ class Driver(OneShotBehaviour):
                     receivers=(echo,),
                     content=content,
                     conversation_id="bench",
-                    reply_with=f"r{i}",
+                    reply_with=f"r{i:04d}",
                 )
             )
             await self.receive()

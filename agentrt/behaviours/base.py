@@ -85,6 +85,8 @@ class Behaviour:
         self._kill_cancels = 0
         self._task: asyncio.Task[None] | None = None
         self._ended = Latch()
+        self._waited = False
+        """Set when the current step suspended in :meth:`receive` (so it yielded)."""
 
     # ------------------------------------------------------------------ hooks
 
@@ -199,6 +201,7 @@ class Behaviour:
         try:
             while True:
                 waiter = mailbox.add_waiter(inbox)
+                self._waited = True  # the step yields to the loop here
                 try:
                     if deadline is None:
                         await waiter

@@ -7,8 +7,10 @@ import asyncio
 import pytest
 
 from agentrt import (
+    AID,
     WHEN_ALL,
     WHEN_ANY,
+    ACLMessage,
     AgentState,
     Behaviour,
     Container,
@@ -17,12 +19,13 @@ from agentrt import (
     FSMError,
     OneShotBehaviour,
     ParallelBehaviour,
+    Performative,
     SequentialBehaviour,
     TickerBehaviour,
     VirtualClock,
     WakerBehaviour,
 )
-from tests.core.helpers import Host
+from tests.core.helpers import Call, Host
 
 
 class Recorder(OneShotBehaviour):
@@ -384,3 +387,58 @@ async def test_an_agent_is_waiting_only_when_every_parallel_child_is_blocked(
     await container.clock.sleep(1.0)
     states.append(agent.state)
     assert states == [AgentState.ACTIVE, AgentState.WAITING]
+
+
+async def test_a_step_that_waited_for_a_message_is_not_followed_by_an_extra_loop_pass() -> None:
+    """The between-steps yield is skipped only when the step already yielded in receive."""
+    passes = 0
+
+    async def count_passes() -> None:  # one increment per pass of the event loop
+        nonlocal passes
+        while True:
+            passes += 1
+            await asyncio.sleep(0)
+
+    class Echo(CyclicBehaviour):
+        def __init__(self) -> None:
+            super().__init__()
+            self.entered: list[int] = []
+            self.got: list[int] = []
+            self.waiting = asyncio.Event()
+            self.fifth_step = asyncio.Event()
+
+        async def run(self) -> None:
+            self.entered.append(passes)
+            self.waiting.set()
+            if len(self.entered) == 5:
+                self.fifth_step.set()
+            await self.receive()
+            self.got.append(passes)
+
+    echo = Echo()
+
+    async def drive(b: Behaviour) -> None:
+        for content in ("a", "b"):  # one at a time: each receive waits
+            await echo.waiting.wait()
+            echo.waiting.clear()
+            await b.send(ACLMessage(Performative.INFORM, receivers=(AID("echo"),), content=content))
+        await echo.waiting.wait()
+        for content in ("c", "d"):  # a burst: the second receive does not wait
+            await b.send(ACLMessage(Performative.INFORM, receivers=(AID("echo"),), content=content))
+
+    ticker = asyncio.ensure_future(count_passes())
+    try:
+        async with Container(clock=VirtualClock()) as container:
+            await container.start(Host("echo", echo))
+            await container.start(Host("driver", Call(drive)))
+            await echo.fifth_step.wait()
+    finally:
+        ticker.cancel()
+    # Every receive that waited let the loop run ...
+    assert all(got > entered for entered, got in zip(echo.entered[:3], echo.got[:3], strict=True))
+    # ... so the next step follows in the same pass,
+    assert echo.entered[1] == echo.got[0] and echo.entered[2] == echo.got[1]
+    assert echo.entered[3] == echo.got[2]
+    # ... but a step whose message was already queued still yields before the next one.
+    assert echo.got[3] == echo.entered[3]
+    assert echo.entered[4] > echo.got[3]
