@@ -180,7 +180,7 @@ class ZenohWhitePages:
         self._entries: dict[str, AMSEntry] = {}
         self._live: set[str] = set()
         self._subscribers: list[Subscription[AMSEvent]] = []
-        self.on_leave: Callable[[str], None] = lambda name: None
+        self._leave_listeners: list[Callable[[str], None]] = []
         self._activity = asyncio.Event()
         self._changed = asyncio.Event()
         self._link: ZenohLink | None = None
@@ -225,6 +225,13 @@ class ZenohWhitePages:
             if entry is not None:
                 self._entries.setdefault(entry.aid.name, entry)
 
+    def on_leave(self, listener: Callable[[str], None]) -> None:
+        """Call ``listener(name)`` on the loop each time an agent leaves the platform.
+
+        Listeners run in the order added, after the LEFT event was published.
+        """
+        self._leave_listeners.append(listener)
+
     def is_live(self, name: str) -> bool:
         """Whether the view says ``name`` is live (may lag a fresh join)."""
         return name in self._live
@@ -261,7 +268,8 @@ class ZenohWhitePages:
             entry = AMSEntry(AID(event.agent, self._link.keys.platform), AgentState.ACTIVE, "")
         if entry is not None:
             self._publish(AMSEvent(AMSEventKind.LEFT, entry))
-        self.on_leave(event.agent)
+        for listener in self._leave_listeners:
+            listener(event.agent)
 
     def _on_announce(self, sample: RawSample) -> None:
         entry = self._decode(sample)
@@ -384,7 +392,7 @@ class ZenohYellowPages:
     async def start(self, link: ZenohLink) -> None:
         """Start watching announcements (and leaves, through the white pages)."""
         link.subscribe(link.keys.all("df")).set_handler(self._on_announce)
-        self._white.on_leave = self._forget
+        self._white.on_leave(self._forget)
 
     def _forget(self, name: str) -> None:
         self._known.pop(name, None)

@@ -218,6 +218,20 @@ class ZenohLink:
             self._publishers[key] = publisher
         publisher.put(payload)
 
+    def forget_publisher(self, key: str) -> None:
+        """Undeclare the publisher :meth:`put` declared for ``key``, if any.
+
+        For keys nobody will be sent to again (an agent that left), so the
+        cache holds only live destinations; a later ``put`` declares it anew.
+        """
+        publisher = self._publishers.pop(key, None)
+        if publisher is not None:
+            publisher.undeclare()
+
+    def publisher_keys(self) -> frozenset[str]:
+        """The keys that have a declared publisher now."""
+        return frozenset(self._publishers)
+
     # -- subscribing ------------------------------------------------------------
     def subscribe(self, key: str, capacity: int = INBOX_CAPACITY) -> SampleStream:
         """Subscribe to ``key`` (wildcards allowed) and stream its samples."""

@@ -37,7 +37,7 @@ from agentrt.transport._exceptions import AgentNameInUseError, TransportClosedEr
 from agentrt.transport.base import Deliver
 from agentrt.transport.zenoh_config import Mode, ZenohSettings
 from agentrt.transport.zenoh_directory import ZenohWhitePages, ZenohYellowPages
-from agentrt.transport.zenoh_link import RawSample, SampleStream, ZenohLink
+from agentrt.transport.zenoh_link import LinkState, RawSample, SampleStream, ZenohLink
 
 __all__ = ["TransportState", "ZenohTransport", "ZenohTransportStats"]
 
@@ -131,6 +131,7 @@ class ZenohTransport:
         self._df = ZenohYellowPages(self._get_link, self._ams)
         self._inboxes: dict[AID, SampleStream] = {}
         self._key_cache: dict[tuple[str, str], str] = {}
+        self._ams.on_leave(self._forget_destination)
         self._sent = 0
         self._delivered = 0
         self._undecodable = 0
@@ -278,6 +279,24 @@ class ZenohTransport:
             key = keys.inbox(name) if kind == "inbox" else keys.outbox(name)
             self._key_cache[(kind, name)] = key
         return key
+
+    def _forget_destination(self, name: str) -> None:
+        """``name`` left the platform: drop its cached keys and undeclare their publishers.
+
+        Keeps the publisher cache bounded by the live agents this transport sends
+        to, however many come and go; a later send to a rejoined ``name``
+        declares a fresh publisher.
+        """
+        link = self._link
+        for kind in ("inbox", "outbox"):
+            key = self._key_cache.pop((kind, name), None)
+            if key is not None and link is not None and link.state is LinkState.OPEN:
+                link.forget_publisher(key)
+
+    def publisher_keys(self) -> frozenset[str]:
+        """The keys this transport's session has a declared publisher for (inboxes, pages)."""
+        link = self._link
+        return link.publisher_keys() if link is not None else frozenset()
 
     def statistics(self) -> ZenohTransportStats:
         """A snapshot of the counters."""

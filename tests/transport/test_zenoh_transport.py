@@ -20,6 +20,7 @@ from agentrt.transport import (
     Service,
     TransportClosedError,
 )
+from agentrt.transport.zenoh_keys import PlatformKeys
 from agentrt.transport.zenoh_transport import ZenohTransport
 
 
@@ -221,3 +222,36 @@ async def test_closing_ends_subscriptions_and_refuses_work(
         await events.receive()
     with pytest.raises(TransportClosedError):
         await first.send(request("a", "b"))
+
+
+async def test_the_publisher_to_an_agent_that_left_is_undeclared_and_redeclared_on_rejoin(
+    pair: tuple[ZenohTransport, ZenohTransport],
+) -> None:
+    first, second = pair
+    alice = await join(first, "alice", "c1")
+    bob = await join(second, "bob", "c2")
+    await wait_joined(first, "bob")
+    bob_inbox = PlatformKeys("t").inbox("bob")
+    await first.send(request("alice", "bob"))
+    assert (await bob.get()).content == "ping"
+    assert bob_inbox in first.publisher_keys()
+
+    events = await first.ams.subscribe()
+    try:
+        await second.unbind(aid("bob"))
+        await second.ams.deregister(aid("bob"))
+        while True:
+            event = await events.receive()
+            if event.kind is AMSEventKind.LEFT and event.entry.aid.name == "bob":
+                break
+    finally:
+        await events.aclose()
+    assert bob_inbox not in first.publisher_keys()
+    assert await first.send(request("alice", "bob")) == (aid("bob"),)
+
+    bob = await join(second, "bob", "c2")
+    await wait_joined(first, "bob")
+    await first.send(request("alice", "bob", content="again"))
+    assert (await bob.get()).content == "again"
+    assert bob_inbox in first.publisher_keys()
+    assert alice.empty()
