@@ -2,7 +2,9 @@
 # (zenoh-python 1.10's stubs leave undeclare()/close() unannotated.)
 """Messaging benchmark: raw zenoh-python versus agentrt ACL, two OS processes.
 
-Prints, in one run, the round-trip time (median, p99) and one-way throughput of
+Prints, in one run, the round-trip time (median, p99), the driving process's CPU
+time per round trip (steady under load, unlike wall-clock time) and the one-way
+throughput of
 1. raw zenoh-python with a blocking ``recv`` (the floor we sit on),
 2. raw zenoh-python with the asyncio hand-off agentrt uses (``LoopBridge``),
 3. agentrt ACL request/reply between two agent processes over ``ZenohTransport``,
@@ -11,7 +13,10 @@ processes: 2.2 ms median RTT, p99 3.8 ms; target >= 50,000 ACL messages/s).
 
 Run: ``.venv/bin/python benchmarks/messaging.py [--round-trips N] [--messages N] [--repeat N]``
 (each configuration runs ``--repeat`` times, interleaved; the best run is printed).
-Every process uses explicit loopback endpoints with multicast scouting off.
+Every process uses explicit loopback endpoints with multicast scouting off. Like
+with like: every row puts the same number of bytes per message (the ACL request
+is encoded to the raw payload's 200 bytes), with congestion control BLOCK on a
+publisher declared once, and both asyncio rows hand samples over by ``LoopBridge``.
 """
 
 from __future__ import annotations
@@ -206,11 +211,14 @@ def _raw_drive_blocking(
     try:
         rtts: list[float] = []
         for i in range(round_trips + 100):
+            if i == 100:  # warm-up discarded
+                cpu = time.process_time()
             start = time.perf_counter()
             ping.put(PAYLOAD)
             pongs.handler.recv()
-            if i >= 100:  # warm-up discarded
+            if i >= 100:
                 rtts.append((time.perf_counter() - start) * 1000)
+        cpu_us = (time.process_time() - cpu) / round_trips * 1e6
         start = time.perf_counter()
         ping.put(b"flood", attachment=str(messages))
         for _ in range(messages):
@@ -218,7 +226,7 @@ def _raw_drive_blocking(
         received = int(dones.handler.recv().payload.to_string())
         elapsed = time.perf_counter() - start
         ping.put(b"stop")
-        return summary(rtts, received / elapsed)
+        return summary(rtts, received / elapsed, cpu_us)
     finally:
         pongs.undeclare()
         dones.undeclare()
@@ -239,11 +247,14 @@ async def _raw_drive_async(
     try:
         rtts: list[float] = []
         for i in range(round_trips + 100):
+            if i == 100:
+                cpu = time.process_time()
             start = time.perf_counter()
             ping.put(PAYLOAD)
             await pongs.get()
             if i >= 100:
                 rtts.append((time.perf_counter() - start) * 1000)
+        cpu_us = (time.process_time() - cpu) / round_trips * 1e6
         start = time.perf_counter()
         ping.put(b"flood", attachment=str(messages))
         for _ in range(messages):
@@ -251,7 +262,7 @@ async def _raw_drive_async(
         received = int((await dones.get()).payload.to_string())
         elapsed = time.perf_counter() - start
         ping.put(b"stop")
-        return summary(rtts, received / elapsed)
+        return summary(rtts, received / elapsed, cpu_us)
     finally:
         pongs.close()
         dones.close()
@@ -259,24 +270,34 @@ async def _raw_drive_async(
         sub_d.undeclare()
 
 
-def summary(rtts_ms: Sequence[float], per_second: float) -> dict[str, float]:
+def summary(rtts_ms: Sequence[float], per_second: float, cpu_us: float) -> dict[str, float]:
+    """``cpu_us``: CPU time of the driving process (all its threads) per round trip.
+
+    Unlike the wall-clock RTT it hardly moves with the load of the other
+    processes on a shared machine, so it tells where the work went.
+    """
     return {
         "median_ms": statistics.median(rtts_ms),
         "p99_ms": percentile(rtts_ms, 99),
         "msgs_per_s": per_second,
+        "cpu_us": cpu_us,
     }
 
 
 def best(rows: Sequence[dict[str, float]]) -> dict[str, float]:
-    """The run with the lowest median RTT (with its p99), and the highest throughput."""
+    """The run with the lowest median RTT (with its p99), the highest throughput, the least CPU."""
     fastest = min(rows, key=lambda row: row["median_ms"])
-    return {**fastest, "msgs_per_s": max(row["msgs_per_s"] for row in rows)}
+    return {
+        **fastest,
+        "msgs_per_s": max(row["msgs_per_s"] for row in rows),
+        "cpu_us": min(row["cpu_us"] for row in rows),
+    }
 
 
 def print_row(name: str, row: dict[str, float]) -> None:
     print(
         f"{name:<34} RTT median {row['median_ms']:.3f} ms  p99 {row['p99_ms']:.3f} ms  "
-        f"one-way {row['msgs_per_s']:,.0f} msg/s"
+        f"one-way {row['msgs_per_s']:,.0f} msg/s  driver CPU {row['cpu_us']:.0f} us/RT"
     )
 
 
@@ -357,6 +378,10 @@ def report_ratios(results: dict[str, dict[str, float]]) -> None:
     print(
         f"agentrt RTT median / raw zenoh (same asyncio hand-off): {median / raw['median_ms']:.2f}x"
         " (target <= 1.5x)"
+    )
+    print(
+        f"agentrt driver CPU per round trip / raw zenoh asyncio: "
+        f"{acl['cpu_us'] / raw['cpu_us']:.2f}x ({acl['cpu_us']:.0f} vs {raw['cpu_us']:.0f} us)"
     )
     print(
         f"agentrt RTT median / target 0.5 ms: {median / TARGET_RTT_MS:.2f}"
@@ -446,6 +471,8 @@ class Driver(OneShotBehaviour):
         content = acl_content(self.agent.aid, echo)
         rtts: list[float] = []
         for i in range(self.round_trips + 100):
+            if i == 100:
+                cpu = time.process_time()
             start = time.perf_counter()
             await self.send(
                 ACLMessage(
@@ -459,6 +486,7 @@ class Driver(OneShotBehaviour):
             await self.receive()
             if i >= 100:
                 rtts.append((time.perf_counter() - start) * 1000)
+        cpu_us = (time.process_time() - cpu) / self.round_trips * 1e6
         start = time.perf_counter()
         await self.send(
             ACLMessage(Performative.QUERY_IF, receivers=(echo,), content=str(self.messages))
@@ -473,7 +501,8 @@ class Driver(OneShotBehaviour):
         for _ in range(self.messages):
             await self.send(flood)
         await self.receive()
-        self.result.set_result(summary(rtts, self.messages / (time.perf_counter() - start)))
+        rate = self.messages / (time.perf_counter() - start)
+        self.result.set_result(summary(rtts, rate, cpu_us))
 
 
 class DriverAgent(Agent):
