@@ -3,8 +3,7 @@
 """Messaging benchmark: raw zenoh-python versus agentrt ACL, two OS processes.
 
 Prints, in one run, the round-trip time (median, p99), the driving process's CPU
-time per round trip (steady under load, unlike wall-clock time) and the one-way
-throughput of
+time per round trip (all threads) and the one-way throughput of
 1. raw zenoh-python with a blocking ``recv`` (the floor we sit on),
 2. raw zenoh-python with the asyncio hand-off agentrt uses (``LoopBridge``),
 3. agentrt ACL request/reply between two agent processes over ``ZenohTransport``,
@@ -273,8 +272,9 @@ async def _raw_drive_async(
 def summary(rtts_ms: Sequence[float], per_second: float, cpu_us: float) -> dict[str, float]:
     """``cpu_us``: CPU time of the driving process (all its threads) per round trip.
 
-    Unlike the wall-clock RTT it hardly moves with the load of the other
-    processes on a shared machine, so it tells where the work went.
+    Read it beside the RTT to see where the work goes (the Python loop, or
+    zenoh's and the hand-off's threads); like the RTT it grows with the load of
+    the other processes on a shared machine, so compare rows of one run only.
     """
     return {
         "median_ms": statistics.median(rtts_ms),
