@@ -11,6 +11,7 @@ cancellation always propagates.
 from __future__ import annotations
 
 import asyncio
+import time
 from collections.abc import Coroutine
 from typing import TYPE_CHECKING
 
@@ -18,6 +19,16 @@ if TYPE_CHECKING:
     from agentrt.agent import Agent
     from agentrt.behaviours.base import Behaviour
     from agentrt.clock import Clock
+
+
+STEP_SLICE_S = 0.0005
+"""How long a behaviour may run steps back to back before it yields to the loop.
+
+Yielding after every step costs one event-loop pass (a selector poll) per
+step, which dominates when a burst of messages is waiting; yielding once per
+slice keeps the other behaviours and the transport running at least every
+slice plus one step, while a burst is taken in one pass.
+"""
 
 
 def spawn(
@@ -182,14 +193,23 @@ async def drive(agent: Agent, behaviour: Behaviour) -> None:
 async def _run(agent: Agent, behaviour: Behaviour) -> None:
     await behaviour.on_start()
     first = True
+    now = time.perf_counter
+    slice_end = now() + STEP_SLICE_S
     while not behaviour.done:
-        # Yield between steps (fairness), not before the first: the task just started,
-        # and not after a step that already waited for a message (it gave the loop
-        # its turn then; one more pass per message would only add latency).
+        # Yield to the loop (fairness) once the behaviour has run steps back to back
+        # for a slice, not between every two steps: a burst of waiting messages is
+        # then taken in one loop pass. A step that waited for a message gave the
+        # loop its turn, so it starts a new slice. Suspension and deletion are
+        # still checked between every two steps.
         if first and agent._may_step_now():
             first = False
-        elif not await agent._checkpoint(yielded=behaviour._waited):
-            return
+        else:
+            waited = behaviour._waited
+            yielded = waited or now() < slice_end
+            if not await agent._checkpoint(yielded=yielded):
+                return
+            if waited or not yielded:
+                slice_end = now() + STEP_SLICE_S
         behaviour._waited = False
         await behaviour.step()
     await behaviour.on_end()

@@ -373,9 +373,10 @@ class Agent:
         """Between steps: yield, wait out a suspension; False once deletion is asked.
 
         Args:
-            yielded: the step just ended already gave the loop a turn (it waited
-                for a message), so no extra pass is made; every step still
-                yields at least once, which is what keeps behaviours fair.
+            yielded: no pass is needed now: the step just ended gave the loop
+                a turn (it waited for a message), or the behaviour is still
+                within its step slice (see ``_supervisor.STEP_SLICE_S``), which
+                is what keeps behaviours fair.
         """
         if self._delete_requested:
             return False

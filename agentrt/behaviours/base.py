@@ -44,9 +44,11 @@ class Behaviour:
     :class:`CyclicBehaviour`, ...) and override its user hook (``run``,
     ``on_tick`` or ``on_wake``) plus, optionally, ``on_start`` and ``on_end``.
     The runtime owns the loop: it calls ``on_start`` once, then :meth:`step`
-    until :attr:`done`, then ``on_end``; between steps it yields to the other
-    behaviours, so no behaviour can starve the rest, and it stops at a step
-    boundary while the agent is suspended.
+    until :attr:`done`, then ``on_end``; it yields to the other behaviours
+    whenever a step waited or steps have run back to back for a slice
+    (``STEP_SLICE_S``, 0.5 ms), so no behaviour can starve the rest while a
+    burst of queued messages costs one loop pass per slice, not per message;
+    it stops at a step boundary while the agent is suspended.
 
     Invariants: a behaviour belongs to at most one agent, once; ``on_end`` runs
     once per normal end (finished or killed), never after a failure or when

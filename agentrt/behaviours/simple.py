@@ -24,8 +24,9 @@ class CyclicBehaviour(Behaviour):
     """Runs :meth:`run` again and again until killed (or the agent is deleted).
 
     A cyclic behaviour usually starts ``run`` with ``await self.receive()``,
-    which blocks until a message comes; the runtime yields between rounds,
-    so even a ``run`` that never awaits cannot starve other behaviours.
+    which blocks until a message comes; the runtime yields at least once per
+    0.5 ms of back-to-back rounds, so even a ``run`` that never awaits cannot
+    starve other behaviours.
     """
 
     async def run(self) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+from collections.abc import Callable
 
 import pytest
 
@@ -11,6 +12,7 @@ from agentrt import (
     WHEN_ALL,
     WHEN_ANY,
     ACLMessage,
+    Agent,
     AgentState,
     Behaviour,
     Container,
@@ -24,6 +26,7 @@ from agentrt import (
     TickerBehaviour,
     VirtualClock,
     WakerBehaviour,
+    _supervisor,
 )
 from tests.core.helpers import Call, Host
 
@@ -389,8 +392,28 @@ async def test_an_agent_is_waiting_only_when_every_parallel_child_is_blocked(
     assert states == [AgentState.ACTIVE, AgentState.WAITING]
 
 
-async def test_a_step_that_waited_for_a_message_is_not_followed_by_an_extra_loop_pass() -> None:
-    """The between-steps yield is skipped only when the step already yielded in receive."""
+class _PassEcho(CyclicBehaviour):
+    """Records the event-loop pass (from ``passes()``) at which each step starts and ends."""
+
+    def __init__(self, passes: Callable[[], int]) -> None:
+        super().__init__()
+        self.passes = passes
+        self.entered: list[int] = []
+        self.got: list[int] = []
+        self.waiting = asyncio.Event()
+        self.fifth_step = asyncio.Event()
+
+    async def run(self) -> None:
+        self.entered.append(self.passes())
+        self.waiting.set()
+        if len(self.entered) == 5:
+            self.fifth_step.set()
+        await self.receive()
+        self.got.append(self.passes())
+
+
+async def _run_pass_echo() -> _PassEcho:
+    """Two messages one at a time, then a burst of two; the echo's record of passes."""
     passes = 0
 
     async def count_passes() -> None:  # one increment per pass of the event loop
@@ -399,23 +422,7 @@ async def test_a_step_that_waited_for_a_message_is_not_followed_by_an_extra_loop
             passes += 1
             await asyncio.sleep(0)
 
-    class Echo(CyclicBehaviour):
-        def __init__(self) -> None:
-            super().__init__()
-            self.entered: list[int] = []
-            self.got: list[int] = []
-            self.waiting = asyncio.Event()
-            self.fifth_step = asyncio.Event()
-
-        async def run(self) -> None:
-            self.entered.append(passes)
-            self.waiting.set()
-            if len(self.entered) == 5:
-                self.fifth_step.set()
-            await self.receive()
-            self.got.append(passes)
-
-    echo = Echo()
+    echo = _PassEcho(lambda: passes)
 
     async def drive(b: Behaviour) -> None:
         for content in ("a", "b"):  # one at a time: each receive waits
@@ -439,6 +446,69 @@ async def test_a_step_that_waited_for_a_message_is_not_followed_by_an_extra_loop
     # ... so the next step follows in the same pass,
     assert echo.entered[1] == echo.got[0] and echo.entered[2] == echo.got[1]
     assert echo.entered[3] == echo.got[2]
-    # ... but a step whose message was already queued still yields before the next one.
+    # ... and the step whose message was already queued did not wait either.
     assert echo.got[3] == echo.entered[3]
+    return echo
+
+
+async def test_with_no_step_slice_a_step_that_did_not_wait_yields_before_the_next(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(_supervisor, "STEP_SLICE_S", 0.0)
+    echo = await _run_pass_echo()
     assert echo.entered[4] > echo.got[3]
+
+
+async def test_within_its_step_slice_a_burst_of_queued_messages_is_taken_in_one_pass(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(_supervisor, "STEP_SLICE_S", 3600.0)
+    echo = await _run_pass_echo()
+    assert echo.entered[4] == echo.got[3]
+
+
+async def test_a_flood_of_queued_messages_does_not_starve_another_behaviour() -> None:
+    """At the default slice, a behaviour draining a full mailbox still lets others run."""
+    total = 20_000
+    seen_by_other: list[int] = []
+    order: list[int] = []
+
+    class Drain(CyclicBehaviour):
+        async def run(self) -> None:
+            msg = await self.receive()
+            assert msg is not None
+            order.append(int(str(msg.content)))
+            if len(order) == total:
+                self.kill()
+
+    class Watch(CyclicBehaviour):
+        async def run(self) -> None:  # never waits: runs whenever the loop lets it
+            seen_by_other.append(len(order))
+            if len(order) == total:
+                self.kill()
+
+    class Flooded(Agent):
+        async def setup(self) -> None:
+            self.add_behaviour(drain)
+            self.add_behaviour(watch)
+
+    async def flood(b: Behaviour) -> None:
+        for i in range(total):
+            await b.send(
+                ACLMessage(Performative.INFORM, receivers=(AID("flooded"),), content=str(i))
+            )
+
+    drain, watch = Drain(), Watch()
+    async with Container(clock=VirtualClock()) as container:
+        agent = await container.start(Flooded("flooded", mailbox_size=total))
+        agent.suspend()  # the flood queues up: one burst on resume
+        sender = Call(flood)
+        await container.start(Host("sender", sender))
+        await sender.wait_ended()
+        assert agent.mailbox_statistics().queued == total
+        agent.resume()
+        await drain.wait_ended()
+        await watch.wait_ended()
+    assert order == list(range(total))  # per-sender order kept
+    during = [n for n in seen_by_other if 0 < n < total]
+    assert during, "the other behaviour never ran while the flood was drained"
