@@ -206,7 +206,10 @@ async def _run(agent: Agent, behaviour: Behaviour) -> None:
         else:
             waited = behaviour._waited
             yielded = waited or now() < slice_end
-            if not await agent._checkpoint(yielded=yielded):
+            # The fast path of _checkpoint(yielded=True): no coroutine per step.
+            if not (yielded and agent._may_step_now()) and not await agent._checkpoint(
+                yielded=yielded
+            ):
                 return
             if waited or not yielded:
                 slice_end = now() + STEP_SLICE_S
