@@ -16,7 +16,7 @@ from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
 from agentrt.behaviours.simple import OneShotBehaviour
 from agentrt.protocols._exceptions import ProtocolError
-from agentrt.protocols.conversation import Initiator, Responder
+from agentrt.protocols.conversation import Initiator, Responder, check_opening
 from agentrt.protocols.timebase import TimeBase
 
 __all__ = ["AchieveResult", "RequestHandler", "ResultHandler"]
@@ -83,20 +83,8 @@ class _AchieveInitiator(Initiator[AchieveResult]):
         linger: float,
         name: str | None,
     ) -> None:
-        protocol = self._acts.get(message.performative)
-        if protocol is None:
-            acts = ", ".join(sorted(p.value for p in self._acts))
-            raise ProtocolError(
-                f"{type(self).__name__}: performative: expected one of {acts}, "
-                f"got {message.performative.value}"
-            )
-        if not message.receivers:
-            raise ProtocolError(f"{type(self).__name__}: receivers: expected at least one")
-        if message.reply_by is None and timeout is None:
-            raise ProtocolError(
-                f"{type(self).__name__}: give a timeout or a reply_by (no conversation waits "
-                "forever)"
-            )
+        check_opening(type(self).__name__, message, self._acts, timeout)
+        protocol = self._acts[message.performative]
         super().__init__(
             protocol=protocol,
             conversation_id=message.conversation_id,

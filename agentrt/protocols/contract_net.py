@@ -26,7 +26,7 @@ from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage, Content
 from agentrt.acl.performative import Performative
 from agentrt.protocols._exceptions import ProtocolError
-from agentrt.protocols.conversation import Initiator, Responder
+from agentrt.protocols.conversation import Initiator, Responder, check_opening
 from agentrt.protocols.timebase import TimeBase
 
 __all__ = [
@@ -196,16 +196,7 @@ class ContractNetInitiator(Initiator[ContractNetResult]):
         Raises:
             ProtocolError: not a CFP, no receivers, no deadline, or no decision.
         """
-        if cfp.performative is not P.CFP:
-            raise ProtocolError(
-                f"ContractNetInitiator: performative: expected cfp, got {cfp.performative.value}"
-            )
-        if not cfp.receivers:
-            raise ProtocolError("ContractNetInitiator: receivers: expected at least one")
-        if cfp.reply_by is None and timeout is None:
-            raise ProtocolError(
-                "ContractNetInitiator: give a timeout or a reply_by (no conversation waits forever)"
-            )
+        check_opening("ContractNetInitiator", cfp, (P.CFP,), timeout)
         if decide is None and type(self).decide is ContractNetInitiator.decide:
             raise ProtocolError("ContractNetInitiator: give decide= or override decide()")
         super().__init__(

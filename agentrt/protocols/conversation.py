@@ -414,6 +414,33 @@ class Initiator(OneShotBehaviour, Generic[R]):
         await self.on_unexpected(msg)
 
 
+def check_opening(
+    who: str, message: ACLMessage, acts: Collection[Performative], timeout: float | None
+) -> None:
+    """Refuse an initiator's opening message that could not start a conversation.
+
+    Every initiator checks the same three things, in this order, so users get the
+    same errors from every protocol: the performative is one ``acts`` allows,
+    there is at least one receiver, and a deadline exists (``timeout`` or the
+    message's ``reply_by``), since no conversation may wait forever.
+
+    Raises:
+        ProtocolError: naming ``who``, the field and what was expected.
+    """
+    if message.performative not in acts:
+        names = sorted(p.value for p in acts)
+        expected = names[0] if len(names) == 1 else "one of " + ", ".join(names)
+        raise ProtocolError(
+            f"{who}: performative: expected {expected}, got {message.performative.value}"
+        )
+    if not message.receivers:
+        raise ProtocolError(f"{who}: receivers: expected at least one")
+    if message.reply_by is None and timeout is None:
+        raise ProtocolError(
+            f"{who}: give a timeout or a reply_by (no conversation waits forever)"
+        )
+
+
 def _undelivered_to(msg: ACLMessage) -> AID | None:
     """The receiver named in the platform's "agent not found" FAILURE, if ``msg`` is one."""
     if msg.sender is None or msg.sender.name != "ams" or not isinstance(msg.content, str):

@@ -17,7 +17,7 @@ from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
 from agentrt.protocols._exceptions import ProtocolError
-from agentrt.protocols.conversation import Initiator, Responder
+from agentrt.protocols.conversation import Initiator, Responder, check_opening
 from agentrt.protocols.timebase import TimeBase
 
 __all__ = ["ProposalHandler", "ProposeInitiator", "ProposeResponder", "ProposeResult"]
@@ -84,17 +84,7 @@ class ProposeInitiator(Initiator[ProposeResult]):
         Raises:
             ProtocolError: not a PROPOSE, no receivers, or no deadline.
         """
-        if proposal.performative is not P.PROPOSE:
-            raise ProtocolError(
-                "ProposeInitiator: performative: expected propose, "
-                f"got {proposal.performative.value}"
-            )
-        if not proposal.receivers:
-            raise ProtocolError("ProposeInitiator: receivers: expected at least one")
-        if proposal.reply_by is None and timeout is None:
-            raise ProtocolError(
-                "ProposeInitiator: give a timeout or a reply_by (no conversation waits forever)"
-            )
+        check_opening("ProposeInitiator", proposal, (P.PROPOSE,), timeout)
         super().__init__(
             protocol=PROPOSE,
             conversation_id=proposal.conversation_id,

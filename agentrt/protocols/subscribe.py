@@ -25,8 +25,7 @@ from typing import final
 from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage, Content
 from agentrt.acl.performative import Performative
-from agentrt.protocols._exceptions import ProtocolError
-from agentrt.protocols.conversation import Initiator, Responder
+from agentrt.protocols.conversation import Initiator, Responder, check_opening
 from agentrt.protocols.timebase import TimeBase
 
 __all__ = [
@@ -105,18 +104,7 @@ class SubscriptionInitiator(Initiator[SubscriptionResult]):
         Raises:
             ProtocolError: not a SUBSCRIBE, no receivers, or no deadline.
         """
-        if subscribe.performative is not P.SUBSCRIBE:
-            raise ProtocolError(
-                "SubscriptionInitiator: performative: expected subscribe, "
-                f"got {subscribe.performative.value}"
-            )
-        if not subscribe.receivers:
-            raise ProtocolError("SubscriptionInitiator: receivers: expected at least one")
-        if timeout is None and subscribe.reply_by is None:
-            raise ProtocolError(
-                "SubscriptionInitiator: give a timeout or a reply_by (no conversation waits "
-                "forever)"
-            )
+        check_opening("SubscriptionInitiator", subscribe, (P.SUBSCRIBE,), timeout)
         super().__init__(
             protocol=SUBSCRIBE,
             conversation_id=subscribe.conversation_id,
