@@ -13,9 +13,9 @@ import contextlib
 import os
 import signal
 import sys
-from collections.abc import Awaitable
+from collections.abc import Awaitable, Callable
 
-__all__ = ["stop_requested", "wait_first"]
+__all__ = ["on_stdin_eof", "stop_requested", "wait_first"]
 
 
 def stop_requested(*, watch_stdin: bool = False) -> asyncio.Event:
@@ -30,23 +30,34 @@ def stop_requested(*, watch_stdin: bool = False) -> asyncio.Event:
     for signum in (signal.SIGINT, signal.SIGTERM):
         loop.add_signal_handler(signum, event.set)
     if watch_stdin:
-        fd = sys.stdin.fileno()
-
-        def on_readable() -> None:
-            try:
-                data = os.read(fd, 4096)
-            except BlockingIOError:
-                return
-            except OSError:
-                data = b""
-            if not data:
-                loop.remove_reader(fd)
-                event.set()
-
-        with contextlib.suppress(OSError):
-            os.set_blocking(fd, False)
-            loop.add_reader(fd, on_readable)
+        with contextlib.suppress(OSError, ValueError):
+            on_stdin_eof(loop, event.set)
     return event
+
+
+def on_stdin_eof(loop: asyncio.AbstractEventLoop, callback: Callable[[], None]) -> None:
+    """Call ``callback`` on the loop once stdin reaches EOF (its writer is gone).
+
+    Reads and discards whatever arrives before EOF; stdin is made non-blocking.
+
+    Raises:
+        OSError, ValueError: when stdin has no usable file descriptor.
+    """
+    fd = sys.stdin.fileno()
+
+    def on_readable() -> None:
+        try:
+            data = os.read(fd, 4096)
+        except BlockingIOError:
+            return
+        except OSError:
+            data = b""
+        if not data:
+            loop.remove_reader(fd)
+            callback()
+
+    os.set_blocking(fd, False)
+    loop.add_reader(fd, on_readable)
 
 
 async def wait_first(*waits: Awaitable[object]) -> None:

@@ -141,26 +141,13 @@ async def _serve(args: argparse.Namespace, scenario: Scenario, text: str) -> int
 
 def _stop_at_stdin_eof(loop: asyncio.AbstractEventLoop, stop: Callable[[], None]) -> None:
     """When stdin is a pipe (a parent holds it), its EOF means the parent is gone."""
+    from agentrt.boot.stopping import on_stdin_eof
+
     try:
-        fd = sys.stdin.fileno()
-        if not stat.S_ISFIFO(os.fstat(fd).st_mode):
-            return
+        if stat.S_ISFIFO(os.fstat(sys.stdin.fileno()).st_mode):
+            on_stdin_eof(loop, stop)
     except (OSError, ValueError):
         return
-
-    def on_readable() -> None:
-        try:
-            data = os.read(fd, 4096)
-        except BlockingIOError:
-            return
-        except OSError:
-            data = b""
-        if not data:
-            loop.remove_reader(fd)
-            stop()
-
-    os.set_blocking(fd, False)
-    loop.add_reader(fd, on_readable)
 
 
 def _render(args: argparse.Namespace) -> int:
