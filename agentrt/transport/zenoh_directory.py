@@ -179,6 +179,7 @@ class ZenohWhitePages:
         self._hosted: dict[AID, tuple[HostedAgent, AMSEntry]] = {}
         self._entries: dict[str, AMSEntry] = {}
         self._live: set[str] = set()
+        self._unseen: dict[str, AMSEntry] = {}
         self._subscribers: list[Subscription[AMSEvent]] = []
         self._leave_listeners: list[Callable[[str], None]] = []
         self._activity = asyncio.Event()
@@ -257,11 +258,15 @@ class ZenohWhitePages:
         self._changed.set()
         if event.joined:
             self._live.add(event.agent)
-            if self._subscribers and event.agent not in self._entries and self._link is not None:
+            waiting = self._unseen.pop(event.agent, None)
+            if waiting is not None:
+                self._publish(AMSEvent(AMSEventKind.JOINED, waiting))
+            elif self._subscribers and event.agent not in self._entries and self._link is not None:
                 # Its announcement may have gone out before this session could hear it.
                 self._link.query_nowait(self._link.keys.ams(event.agent), self._on_announce)
             return
         self._live.discard(event.agent)
+        self._unseen.pop(event.agent, None)
         entry = self._entries.pop(event.agent, None)
         if entry is None and self._link is not None:
             # Never announced to this view: all that is known is the name.
@@ -275,9 +280,14 @@ class ZenohWhitePages:
         entry = self._decode(sample)
         if entry is None:
             return
-        previous = self._entries.get(entry.aid.name)
-        self._entries[entry.aid.name] = entry
-        if previous is None:
+        name = entry.aid.name
+        previous = self._entries.get(name)
+        self._entries[name] = entry
+        if name not in self._live:
+            # Announced before its token reached this view: JOINED waits for the
+            # token, so a subscriber that sends on JOINED finds the agent live.
+            self._unseen[name] = entry
+        elif previous is None:
             self._publish(AMSEvent(AMSEventKind.JOINED, entry))
         elif previous != entry:
             self._publish(AMSEvent(AMSEventKind.STATE_CHANGED, entry))

@@ -43,8 +43,13 @@ __all__ = ["TransportState", "ZenohTransport", "ZenohTransportStats"]
 
 _log = logging.getLogger(__name__)
 
-LIVENESS_WINDOW_S: Final = 0.5
-"""How long ``send`` asks the platform about a receiver its view does not have."""
+LIVENESS_WINDOW_S: Final = 2.0
+"""The longest ``send`` asks the platform about a receiver its view does not have.
+
+A cap, not a wait: the query ends when every session (or the router) has
+answered, so it is a round trip when nothing is slow. Generous, because a
+receiver wrongly found missing loses the message.
+"""
 
 
 @final
