@@ -5,7 +5,8 @@
 Prints, in one run, the round-trip time (median, p99), the driving process's CPU
 time per round trip (all threads) and the one-way throughput of
 1. raw zenoh-python with a blocking ``recv`` (the floor we sit on),
-2. raw zenoh-python with the asyncio hand-off agentrt uses (``LoopBridge``),
+2. raw zenoh-python with the asyncio hand-off agentrt uses (a zenoh FIFO channel
+   fed into a ``LoopBridge``),
 3. agentrt ACL request/reply between two agent processes over ``ZenohTransport``,
 and the ratios of agentrt to (2) and to the issue's baselines (SPADE 4.1 across
 processes: 2.2 ms median RTT, p99 3.8 ms; target >= 50,000 ACL messages/s).
@@ -15,7 +16,8 @@ Run: ``.venv/bin/python benchmarks/messaging.py [--round-trips N] [--messages N]
 Every process uses explicit loopback endpoints with multicast scouting off. Like
 with like: every row puts the same number of bytes per message (the ACL request
 is encoded to the raw payload's 200 bytes), with congestion control BLOCK on a
-publisher declared once, and both asyncio rows hand samples over by ``LoopBridge``.
+publisher declared once, and both asyncio rows hand samples over the same way
+(``LoopBridge.feed``: a FIFO channel drained in batches by one thread per subscription).
 """
 
 from __future__ import annotations
@@ -142,8 +144,10 @@ async def _raw_echo_async(session: zenoh.Session) -> None:
     floods: LoopBridge[zenoh.Sample] = LoopBridge(loop, 65536)
     pong = session.declare_publisher("bench/pong", congestion_control=zenoh.CongestionControl.BLOCK)
     done = session.declare_publisher("bench/done", congestion_control=zenoh.CongestionControl.BLOCK)
-    sub_p = session.declare_subscriber("bench/ping", pings.callback())
-    sub_f = session.declare_subscriber("bench/flood", floods.callback())
+    sub_p = session.declare_subscriber("bench/ping", zenoh.handlers.FifoChannel(1024))
+    sub_f = session.declare_subscriber("bench/flood", zenoh.handlers.FifoChannel(65536))
+    pings.feed(sub_p.handler, _same, "bench/ping")
+    floods.feed(sub_f.handler, _same, "bench/flood")
     token = session.liveliness().declare_token("bench/ready")
     try:
         while True:
@@ -168,6 +172,11 @@ async def _raw_echo_async(session: zenoh.Session) -> None:
         token.undeclare()
         sub_p.undeclare()
         sub_f.undeclare()
+
+
+def _same(sample: zenoh.Sample) -> zenoh.Sample:
+    """The raw rows hand zenoh's samples over as they are."""
+    return sample
 
 
 # -- raw zenoh-python, driving side (this process) ------------------------------
@@ -241,8 +250,10 @@ async def _raw_drive_async(
     flood = session.declare_publisher(
         "bench/flood", congestion_control=zenoh.CongestionControl.BLOCK
     )
-    sub_p = session.declare_subscriber("bench/pong", pongs.callback())
-    sub_d = session.declare_subscriber("bench/done", dones.callback())
+    sub_p = session.declare_subscriber("bench/pong", zenoh.handlers.FifoChannel(1024))
+    sub_d = session.declare_subscriber("bench/done", zenoh.handlers.FifoChannel(8))
+    pongs.feed(sub_p.handler, _same, "bench/pong")
+    dones.feed(sub_d.handler, _same, "bench/done")
     try:
         rtts: list[float] = []
         for i in range(round_trips + 100):

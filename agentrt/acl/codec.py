@@ -34,11 +34,12 @@ import functools
 import json
 from collections.abc import Callable, Mapping
 from datetime import UTC, datetime
+from types import MappingProxyType
 from typing import Literal
 
 from agentrt.acl._exceptions import ACLDecodeError
 from agentrt.acl.aid import AID
-from agentrt.acl.message import ACLMessage
+from agentrt.acl.message import ACLMessage, trusted_message
 from agentrt.acl.performative import Performative
 
 __all__ = ["JSON_VERSION", "Format", "dumps", "loads"]
@@ -82,14 +83,16 @@ def loads(data: bytes, format: Format = "json") -> ACLMessage:
         ACLDecodeError: when ``data`` is not a valid message in that format.
         ValueError: for an unknown format.
     """
-    if format not in ("json", "fipa"):
+    if format != "json" and format != "fipa":
         raise ValueError(f"format: expected 'json' or 'fipa', got {format!r}")
-    if not isinstance(data, bytes | bytearray | memoryview):
-        raise ACLDecodeError(format, "message", "bytes", type(data).__name__)
+    if type(data) is not bytes:
+        if not isinstance(data, bytes | bytearray | memoryview):
+            raise ACLDecodeError(format, "message", "bytes", type(data).__name__)
+        data = bytes(data)
     try:
         if format == "json":
-            return _json_loads(bytes(data))
-        return _FipaParser(bytes(data)).message()
+            return _json_loads(data)
+        return _FipaParser(data).message()
     except RecursionError:
         raise ACLDecodeError(format, "message", "nesting of reasonable depth", "too deep") from None
     except ACLDecodeError:
@@ -112,6 +115,7 @@ def loads(data: bytes, format: Format = "json") -> ACLMessage:
 _ENCODE = json.JSONEncoder(ensure_ascii=False, separators=(",", ":")).encode
 _quote: Callable[[str], str] = json.encoder.encode_basestring  # as ensure_ascii=False escapes
 _TEXT_ATTRS: tuple[str, ...] = tuple(attr for attr, _ in _TEXT_FIELDS)
+_TEXT_KEYS = frozenset(_TEXT_ATTRS)
 _NO_PARAMS: Mapping[str, str] = ACLMessage(Performative.INFORM).user_params
 # The decoder's own scanner (set in JSONDecoder.__init__; typeshed omits it).
 _SCAN: Callable[[str, int], tuple[object, int]] = json.JSONDecoder().scan_once  # type: ignore[attr-defined]
@@ -221,53 +225,45 @@ def _json_loads(data: bytes) -> ACLMessage:
     obj = _json_object(data)
     if type(obj) is not dict:
         raise _json_error("message", "a JSON object", obj)
-    version = obj.get("v")
+    get = obj.get
+    version = get("v")
     if version != JSON_VERSION:
         raise _json_error("v", f"version {JSON_VERSION}", version)
     if not _JSON_KEYS.issuperset(obj):
         unknown = sorted(set(obj) - _JSON_KEYS)
         raise _json_error(unknown[0], "a known parameter", unknown[0])
-    name = obj.get("performative")
+    name = get("performative")
     performative = _PERFORMATIVES.get(name) if type(name) is str else None
     if performative is None:
         try:
             performative = Performative(str(name))
         except ValueError:
             raise _json_error("performative", "a FIPA performative", name) from None
-    get = obj.get
     sender = _json_aid("sender", obj["sender"]) if "sender" in obj else None
     receivers = _json_aids("receivers", get("receivers", []))
     reply_to = _json_aids("reply_to", obj["reply_to"]) if "reply_to" in obj else ()
-    content: str | bytes | None = None
-    if "content" in obj:
+    content: str | bytes | None = get("content")
+    if content is not None or "content" in obj:
         if "content_b64" in obj:
             raise _json_error("content_b64", "only one of content and content_b64", "both")
-        content = obj["content"]
         if type(content) is not str:
             raise _json_error("content", "a string", content)
     elif "content_b64" in obj:
-        raw = obj["content_b64"]
-        if type(raw) is not str:
-            raise _json_error("content_b64", "a base64 string", raw)
-        try:
-            content = base64.b64decode(raw, validate=True)
-        except (binascii.Error, ValueError):
-            raise _json_error("content_b64", "a base64 string", raw) from None
-    texts = [get(attr) for attr in _TEXT_ATTRS]
-    for attr, value in zip(_TEXT_ATTRS, texts, strict=True):
-        if type(value) is not str and (value is not None or attr in obj):
-            raise _json_error(attr, "a string", value)
-    reply_with, in_reply_to, language, encoding, ontology, protocol, conversation_id = texts
+        content = _json_b64(obj["content_b64"])
+    reply_with = get("reply_with")
+    in_reply_to = get("in_reply_to")
+    language = get("language")
+    encoding = get("encoding")
+    ontology = get("ontology")
+    protocol = get("protocol")
+    conversation_id = get("conversation_id")
+    if _TEXT_KEYS.intersection(obj):  # each one given must be a string
+        for attr in _TEXT_ATTRS:
+            if attr in obj and type(obj[attr]) is not str:
+                raise _json_error(attr, "a string", obj[attr])
     reply_by = _json_datetime(obj["reply_by"]) if "reply_by" in obj else None
-    if "user_params" in obj:
-        params = obj["user_params"]
-        if type(params) is not dict or not all(
-            type(k) is str and type(v) is str for k, v in params.items()
-        ):
-            raise _json_error("user_params", "an object of strings", params)
-    else:
-        params = _NO_PARAMS
-    return ACLMessage(
+    params = _json_params(obj["user_params"]) if "user_params" in obj else _NO_PARAMS
+    return trusted_message(
         performative,
         sender,
         receivers,
@@ -283,6 +279,23 @@ def _json_loads(data: bytes) -> ACLMessage:
         reply_by,
         params,
     )
+
+
+def _json_b64(raw: object) -> bytes:
+    if type(raw) is not str:
+        raise _json_error("content_b64", "a base64 string", raw)
+    try:
+        return base64.b64decode(raw, validate=True)
+    except (binascii.Error, ValueError):
+        raise _json_error("content_b64", "a base64 string", raw) from None
+
+
+def _json_params(params: object) -> Mapping[str, str]:
+    if type(params) is not dict or not all(
+        type(k) is str and type(v) is str for k, v in params.items()
+    ):
+        raise _json_error("user_params", "an object of strings", params)
+    return MappingProxyType(params)
 
 
 def _json_datetime(value: object) -> datetime:

@@ -98,7 +98,7 @@ class ACLMessage:
 
     def with_sender(self, sender: AID) -> ACLMessage:
         """Return a copy sent by ``sender`` (the fast path of ``replace(sender=...)``)."""
-        return ACLMessage(
+        return trusted_message(
             self.performative,
             sender,
             self.receivers,
@@ -136,18 +136,87 @@ class ACLMessage:
         receivers = self.reply_to or ((self.sender,) if self.sender is not None else ())
         if not receivers:
             raise ValueError("create_reply: the message has neither reply_to nor sender")
-        reply = ACLMessage(
-            performative=performative,
-            receivers=receivers,
-            content=content,
-            language=self.language,
-            encoding=self.encoding,
-            ontology=self.ontology,
-            protocol=self.protocol,
-            conversation_id=self.conversation_id,
-            in_reply_to=self.reply_with,
+        if type(performative) is not Performative:
+            performative = Performative(performative)
+        reply = trusted_message(
+            performative,
+            None,
+            receivers,
+            (),
+            content,
+            self.language,
+            self.encoding,
+            self.ontology,
+            self.protocol,
+            self.conversation_id,
+            None,
+            self.reply_with,
+            None,
+            _EMPTY,
         )
         return reply.replace(**overrides) if overrides else reply
+
+
+_SLOTS = tuple(getattr(ACLMessage, f.name).__set__ for f in dataclasses.fields(ACLMessage))
+(
+    _set_performative,
+    _set_sender,
+    _set_receivers,
+    _set_reply_to,
+    _set_content,
+    _set_language,
+    _set_encoding,
+    _set_ontology,
+    _set_protocol,
+    _set_conversation_id,
+    _set_reply_with,
+    _set_in_reply_to,
+    _set_reply_by,
+    _set_user_params,
+) = _SLOTS
+_new = object.__new__
+
+
+def trusted_message(
+    performative: Performative,
+    sender: AID | None,
+    receivers: tuple[AID, ...],
+    reply_to: tuple[AID, ...],
+    content: Content | None,
+    language: str | None,
+    encoding: str | None,
+    ontology: str | None,
+    protocol: str | None,
+    conversation_id: str | None,
+    reply_with: str | None,
+    in_reply_to: str | None,
+    reply_by: datetime | None,
+    user_params: Mapping[str, str],
+) -> ACLMessage:
+    """Build a message from fields already in the form ``__post_init__`` gives them.
+
+    Package-internal, for the hot paths (the JSON decoder, :meth:`ACLMessage.with_sender`):
+    it skips the checks and conversions, so the caller guarantees a ``Performative``,
+    tuples of AIDs, an aware ``reply_by`` and a read-only ``user_params``. About
+    twice as fast as the dataclass constructor, which sets frozen fields one
+    ``object.__setattr__`` at a time.
+    """
+    msg = _new(ACLMessage)
+    _set_performative(msg, performative)
+    _set_sender(msg, sender)
+    _set_receivers(msg, receivers)
+    _set_reply_to(msg, reply_to)
+    _set_content(msg, content)
+    _set_language(msg, language)
+    _set_encoding(msg, encoding)
+    _set_ontology(msg, ontology)
+    _set_protocol(msg, protocol)
+    _set_conversation_id(msg, conversation_id)
+    _set_reply_with(msg, reply_with)
+    _set_in_reply_to(msg, in_reply_to)
+    _set_reply_by(msg, reply_by)
+    _set_user_params(msg, user_params)
+    return msg
 
 
 def _aid_tuple(value: object) -> tuple[AID, ...]:

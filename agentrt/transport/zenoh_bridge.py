@@ -1,16 +1,25 @@
-"""The one bridge from zenoh's callback threads to the asyncio loop.
+"""The one bridge from zenoh's threads to the asyncio loop.
 
-Zenoh runs every subscriber, queryable and reply callback on its own threads. The
-only thing such a callback does in agentrt is :meth:`LoopBridge.push`: it hands
-the item to the loop that owns the bridge, and the loop's consumers ``await
-get()``. Nothing else in agentrt touches zenoh objects from a foreign thread.
+Zenoh delivers samples, queries and replies on its own threads. agentrt hands
+every one of them to the loop that owns a :class:`LoopBridge`, whose consumers
+``await get()`` or set a loop-side handler. Nothing else in agentrt touches zenoh
+objects from a foreign thread. Items arrive in one of two ways:
+
+* :meth:`LoopBridge.feed` (subscriptions, the high-rate path): zenoh puts samples
+  into its own bounded FIFO channel, without the GIL; one reader thread per
+  subscription waits on the channel, takes whatever has piled up (up to
+  :data:`FEED_BATCH`) and hands the batch over at once. A flood then costs one
+  GIL hand-off and one loop wake-up per batch, not per sample: with a Python
+  callback per sample the callback thread and the loop fight over the GIL for
+  every message, which measured about 6 us of CPU per message here.
+* :meth:`LoopBridge.push` (callbacks: queries, replies), one item at a time.
 
 Back-pressure: the bridge holds at most ``capacity`` items that the loop has not
-consumed. When it is full, ``push`` blocks the zenoh callback thread (so zenoh's
-own channel fills and, with ``CongestionControl.BLOCK``, the sender slows down)
-instead of growing memory or dropping ACL messages. ``close()`` wakes any blocked
-callback, which then drops its item: a closed bridge never blocks zenoh, so
-undeclaring a subscriber (which waits for running callbacks) cannot deadlock.
+consumed. When it is full, the feeding thread blocks (so zenoh's channel fills
+and, with ``CongestionControl.BLOCK``, the sender slows down) instead of growing
+memory or dropping ACL messages. ``close()`` wakes a blocked thread, which then
+drops its items: a closed bridge never blocks zenoh, so undeclaring a subscriber
+cannot deadlock.
 
 Two ways to consume: ``await get()`` (a reader task), or a loop-side ``handler``
 given at construction, which the loop calls synchronously for each item as it
@@ -28,11 +37,29 @@ import threading
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Generic, TypeVar, final
+from typing import Final, Generic, Protocol, TypeVar, final
 
-__all__ = ["BridgeClosedError", "BridgeStatistics", "LoopBridge"]
+__all__ = ["FEED_BATCH", "BridgeClosedError", "BridgeStatistics", "Channel", "LoopBridge"]
 
 T = TypeVar("T")
+S = TypeVar("S")
+S_co = TypeVar("S_co", covariant=True)
+
+FEED_BATCH: Final = 256
+"""The most samples a feeding thread takes from its channel per hand-over."""
+
+
+class Channel(Protocol[S_co]):
+    """What :meth:`LoopBridge.feed` reads: a zenoh FIFO channel handler.
+
+    ``recv`` blocks (zenoh releases the GIL meanwhile) and raises once the
+    channel is closed and empty; ``try_recv`` returns ``None`` when it is empty.
+    """
+
+    def recv(self) -> S_co: ...
+
+    def try_recv(self) -> S_co | None: ...
+
 
 _log = logging.getLogger(__name__)
 
@@ -128,14 +155,76 @@ class LoopBridge(Generic[T]):
             wake = not self._wake_pending
             self._wake_pending = True
         if wake:
-            try:
-                self._loop.call_soon_threadsafe(self._transfer)
-            except RuntimeError:  # the loop is closed: nobody will read this bridge
-                self.close()
+            self._schedule_transfer()
+
+    def push_many(self, items: list[T]) -> None:
+        """Queue ``items`` in order with one lock and at most one wake-up.
+
+        Blocks while the bridge is full, as :meth:`push` does; never raises.
+        """
+        with self._lock:
+            if self._unconsumed >= self._capacity and not self._closed:
+                self._blocked += 1
+                self._blocked_pushers += 1
+                while self._unconsumed >= self._capacity and not self._closed:
+                    self._not_full.wait()
+                self._blocked_pushers -= 1
+            if self._closed:
+                self._dropped_closed += len(items)
+                return
+            self._incoming.extend(items)
+            self._unconsumed += len(items)
+            self._pushed += len(items)
+            wake = not self._wake_pending
+            self._wake_pending = True
+        if wake:
+            self._schedule_transfer()
+
+    def _schedule_transfer(self) -> None:
+        try:
+            self._loop.call_soon_threadsafe(self._transfer)
+        except RuntimeError:  # the loop is closed: nobody will read this bridge
+            self.close()
 
     def callback(self) -> Callable[[T], None]:
         """The function to give zenoh as a callback (it only calls :meth:`push`)."""
         return self.push
+
+    def feed(self, channel: Channel[S], convert: Callable[[S], T], name: str) -> None:
+        """Start the thread that moves items from ``channel`` into this bridge.
+
+        It takes what has piled up (up to :data:`FEED_BATCH`) after each wait,
+        converts each item with ``convert`` (on that thread, holding the GIL once
+        per batch) and hands the batch over with :meth:`push_many`. It ends when
+        the channel closes (its subscriber undeclared, its session closed) or
+        the bridge does; a daemon thread, so it never holds up the exit.
+        """
+        threading.Thread(
+            target=self._read, args=(channel, convert), name=f"agentrt-feed {name}", daemon=True
+        ).start()
+
+    def _read(self, channel: Channel[S], convert: Callable[[S], T]) -> None:
+        recv, try_recv = channel.recv, channel.try_recv
+        while not self._closed:
+            try:
+                first = recv()
+            except Exception:  # zenoh.ZError: the channel is closed and empty
+                return
+            raw = [first]
+            while len(raw) < FEED_BATCH:
+                try:
+                    item = try_recv()
+                except Exception:  # closed: the next recv ends the thread
+                    item = None
+                if item is None:
+                    break
+                raw.append(item)
+            try:
+                batch = [convert(item) for item in raw]
+            except Exception:
+                _log.exception("bridge feed: a sample could not be converted; its batch is dropped")
+                continue
+            self.push_many(batch)
 
     # -- the loop ----------------------------------------------------------------
     def _transfer(self) -> None:

@@ -49,6 +49,14 @@ _log = logging.getLogger(__name__)
 INBOX_CAPACITY: Final = 4096
 """Unconsumed messages one agent's inbox holds before zenoh is back-pressured."""
 
+CHANNEL_CAPACITY: Final = 65536
+"""Samples zenoh's own channel holds per subscription, ahead of its bridge.
+
+Generous on purpose: a put from the loop to a subscriber of the same session
+is delivered on the loop's own thread, and it would wait for a full channel
+that only that loop can empty. Memory is taken only as samples pile up.
+"""
+
 QUERY_WINDOW_S: Final = 1.0
 """How long a directory query waits for replies from every container."""
 
@@ -237,24 +245,21 @@ class ZenohLink:
         """Subscribe to ``key`` (wildcards allowed) and stream its samples."""
         self._check_open()
         bridge: LoopBridge[RawSample] = LoopBridge(self._loop, capacity)
-
-        def on_sample(sample: zenoh.Sample) -> None:
-            bridge.push(_raw(sample))
-
-        subscriber = self._session.declare_subscriber(key, on_sample)
+        subscriber = self._session.declare_subscriber(
+            key, zenoh.handlers.FifoChannel(CHANNEL_CAPACITY)
+        )
+        bridge.feed(subscriber.handler, _raw, key)
         return self._stream(bridge, subscriber)
 
     def watch_presence(self) -> PresenceStream:
         """Stream agents joining and leaving the platform, current ones first."""
         self._check_open()
         bridge: LoopBridge[RawSample] = LoopBridge(self._loop, INBOX_CAPACITY)
-
-        def on_sample(sample: zenoh.Sample) -> None:
-            bridge.push(_raw(sample))
-
+        key = self.keys.all("alive")
         subscriber = self._session.liveliness().declare_subscriber(
-            self.keys.all("alive"), on_sample, history=True
+            key, zenoh.handlers.FifoChannel(CHANNEL_CAPACITY), history=True
         )
+        bridge.feed(subscriber.handler, _raw, key)
         return PresenceStream(self.keys, self._stream(bridge, subscriber))
 
     def _stream(self, bridge: LoopBridge[RawSample], declared: _Undeclarable) -> SampleStream:
@@ -469,5 +474,5 @@ _DELETE: Final = zenoh.SampleKind.DELETE
 
 
 def _raw(sample: zenoh.Sample) -> RawSample:
-    # Runs on zenoh's callback thread, once per sample, holding the GIL: keep it short.
+    # Runs on a bridge's feeding thread, holding the GIL: keep it short.
     return RawSample(str(sample.key_expr), sample.payload.to_bytes(), sample.kind == _DELETE)

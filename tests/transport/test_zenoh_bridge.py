@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import asyncio
+import queue
 import threading
 
 import pytest
+import zenoh
 
-from agentrt.transport.zenoh_bridge import BridgeClosedError, LoopBridge
+from agentrt.transport.zenoh_bridge import FEED_BATCH, BridgeClosedError, LoopBridge
+from agentrt.transport.zenoh_config import ZenohSettings, open_session
 
 
 def push_all(bridge: LoopBridge[int], count: int) -> None:
@@ -121,3 +124,115 @@ async def test_a_burst_from_a_thread_costs_one_loop_wake_up(
     bridge.push(500)  # after the hand-over, the next item wakes the loop again
     assert wake_ups == 2
     assert await bridge.get() == 500
+
+
+class FakeChannel:
+    """A zenoh FIFO channel's two calls over a thread-safe queue; ``close`` ends it."""
+
+    _END = object()
+
+    def __init__(self, items: range | list[int] = ()) -> None:  # type: ignore[assignment]
+        self._queue: queue.SimpleQueue[object] = queue.SimpleQueue()
+        for item in items:
+            self._queue.put(item)
+
+    def put(self, item: int) -> None:
+        self._queue.put(item)
+
+    def close(self) -> None:
+        self._queue.put(self._END)
+
+    def _take(self, item: object) -> int:
+        if item is self._END:
+            self._queue.put(self._END)
+            raise RuntimeError("channel is empty and closed")
+        assert isinstance(item, int)
+        return item
+
+    def recv(self) -> int:
+        return self._take(self._queue.get())
+
+    def try_recv(self) -> int | None:
+        try:
+            return self._take(self._queue.get_nowait())
+        except queue.Empty:
+            return None
+
+
+def feeding_threads(name: str) -> list[threading.Thread]:
+    return [t for t in threading.enumerate() if t.name == f"agentrt-feed {name}"]
+
+
+def join_feeding_threads(name: str) -> None:
+    for thread in feeding_threads(name):
+        thread.join(5)
+
+
+async def test_a_fed_channel_arrives_converted_in_order_one_wake_up_per_batch(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    loop = asyncio.get_running_loop()
+    wake_ups = 0
+    schedule = loop.call_soon_threadsafe
+
+    def counting(callback: object, *args: object) -> asyncio.Handle:
+        nonlocal wake_ups
+        wake_ups += 1
+        return schedule(callback, *args)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(loop, "call_soon_threadsafe", counting)
+    count = 2 * FEED_BATCH + 10
+    channel = FakeChannel(range(count))  # all queued before the thread starts
+    bridge: LoopBridge[int] = LoopBridge(loop, 10 * FEED_BATCH)
+    bridge.feed(channel, lambda x: -x, "ordered")
+    received = [await bridge.get() for _ in range(count)]
+    assert received == [-i for i in range(count)]
+    assert wake_ups <= 3  # batches of FEED_BATCH, not one wake-up per item
+    channel.close()
+    await asyncio.to_thread(join_feeding_threads, "ordered")
+    assert feeding_threads("ordered") == []
+
+
+async def test_a_full_bridge_blocks_its_feeding_thread_and_loses_nothing() -> None:
+    loop = asyncio.get_running_loop()
+    channel = FakeChannel()
+    bridge: LoopBridge[int] = LoopBridge(loop, 4)
+    bridge.feed(channel, int, "full")
+    for i in range(4):
+        channel.put(i)
+    assert [await bridge.get() for _ in range(4)] == [0, 1, 2, 3]
+    for i in range(4, 4 + 3 * FEED_BATCH):
+        channel.put(i)  # far more than the bridge holds: the thread waits for room
+    received = [await bridge.get() for _ in range(3 * FEED_BATCH)]
+    assert received == list(range(4, 4 + 3 * FEED_BATCH))
+    assert bridge.statistics().blocked >= 1
+    bridge.close()
+    channel.close()
+    await asyncio.to_thread(join_feeding_threads, "full")
+    assert feeding_threads("full") == []
+
+
+# zenoh-python 1.10's stubs leave undeclare() and close() unannotated (type: ignore below).
+async def test_a_fed_bridge_gets_samples_from_a_real_zenoh_channel(endpoint: str) -> None:
+    session = open_session(ZenohSettings(listen=(endpoint,)))
+    try:
+        subscriber = session.declare_subscriber("bridge/t", zenoh.handlers.FifoChannel(64))
+        bridge: LoopBridge[bytes] = LoopBridge(asyncio.get_running_loop(), 16)
+        bridge.feed(subscriber.handler, lambda s: s.payload.to_bytes(), "bridge/t")
+        publisher = session.declare_publisher(
+            "bridge/t", congestion_control=zenoh.CongestionControl.BLOCK
+        )
+
+        def put_all() -> None:  # off the loop: the channel and the bridge hold fewer than 200
+            for i in range(200):
+                publisher.put(str(i).encode())
+
+        putting = asyncio.create_task(asyncio.to_thread(put_all))
+        assert [await bridge.get() for _ in range(200)] == [str(i).encode() for i in range(200)]
+        await putting
+        bridge.close()
+        subscriber.undeclare()  # type: ignore[no-untyped-call]  # closes the channel
+        await asyncio.to_thread(join_feeding_threads, "bridge/t")
+        assert feeding_threads("bridge/t") == []
+    finally:
+        session.close()  # type: ignore[no-untyped-call]
