@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-from datetime import datetime
+from datetime import UTC, datetime
+from types import MappingProxyType
 
 import pytest
 
 from agentrt.acl import AID, ACLMessage, Performative
+from agentrt.acl.message import trusted_message
 
 A = AID("a", "p")
 B = AID("b", "p")
@@ -101,3 +103,27 @@ def test_with_sender_copies_every_other_field() -> None:
     sent = msg.with_sender(A)
     assert sent == msg.replace(sender=A)
     assert sent.sender == A and msg.sender is None
+
+
+def test_trusted_message_sets_each_field_to_its_own_value() -> None:
+    # Every field gets a value no other field has, so a setter out of field order shows.
+    values = {
+        "performative": Performative.CFP,
+        "sender": A,
+        "receivers": (B,),
+        "reply_to": (AID("c", "p"),),
+        "content": "body",
+        "language": "lang",
+        "encoding": "enc",
+        "ontology": "onto",
+        "protocol": "proto",
+        "conversation_id": "conv",
+        "reply_with": "rw",
+        "in_reply_to": "irt",
+        "reply_by": datetime(2026, 1, 2, 3, 4, 5, tzinfo=UTC),
+        "user_params": MappingProxyType({"k": "v"}),
+    }
+    assert list(values) == [f.name for f in dataclasses.fields(ACLMessage)]
+    built = trusted_message(*values.values())  # type: ignore[arg-type]
+    assert {name: getattr(built, name) for name in values} == values
+    assert built == ACLMessage(**values)  # type: ignore[arg-type]
