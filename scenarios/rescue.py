@@ -22,7 +22,12 @@ coordinates with the collaboration toolkit over ACL:
   work is done: it waits at each route point until it no longer perceives the
   blockade or fire it depends on.
 
-The run ends when both civilians are at the hospital (the world's goal).
+The run ends when both civilians are at the hospital (the world's goal). Each
+method spends its work time on the spot before its world action, so it ends with
+the world's answer to that action: the world's final percept carries the answer
+to the drop that met the goal, and every agent then reports what it achieved and
+ends (:meth:`~world.embodied.EmbodiedAgent.world_ended`), in one process as across
+processes.
 
 Across processes (each agent and the world in its own, radio routing on)::
 
@@ -37,6 +42,7 @@ from __future__ import annotations
 
 import asyncio
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -165,8 +171,9 @@ class RescueAgent(EmbodiedAgent):
         discovers: Object kinds that become ``Clear-<object>`` tasks under
             ``Clear-Roads`` when perceived (a police agent: ``["blockade"]``).
         inline_planning: Plan on the loop (a virtual clock) instead of a thread.
-        announce: Print each action's line as it happens (a process of its own;
-            a process that is stopped may not get to print a summary).
+        announce: Print each action's line as it happens, and the summary when
+            the agent ends (a process of its own); otherwise :func:`run` collects
+            the summaries.
         sync: As for :class:`~world.embodied.EmbodiedAgent`.
 
     Invariant: :attr:`planner` is the one owner of the structure, commitments and
@@ -195,8 +202,6 @@ class RescueAgent(EmbodiedAgent):
         self.acts: list[ActRecord] = []
         self.running: tuple[str, float] | None = None
         """The method being executed and its start time, if any."""
-        self.reported = False
-        """The summary was already handed out (one process): takedown prints nothing."""
         self.plans: list[tuple[Structure, Schedule | None]] = []
         """Every plan this agent made itself, with the structure it planned."""
         self.planned = asyncio.Event()
@@ -210,13 +215,10 @@ class RescueAgent(EmbodiedAgent):
         self.add_behaviour(_Execute(self))
 
     async def takedown(self) -> None:
-        """Print what this agent did and the quality it achieved (unless already told)."""
-        if not self.reported:
+        """Print what this agent did and the quality it achieved (when announcing)."""
+        if self.announce:
             for line in self.report():
-                print(line, flush=True)
-
-    def conclude(self, time: float, *, goal_met: bool) -> None:
-        """The run ended at world ``time``; hook for a method that the goal completes."""
+                _say(line)
 
     def report(self) -> list[str]:
         """The agent's summary: its actions, its executed methods, the quality achieved."""
@@ -326,7 +328,7 @@ class RescueAgent(EmbodiedAgent):
         record = ActRecord(self.name, when, action, target, answer.endswith(" ok"))
         self.acts.append(record)
         if self.announce:
-            print(act_line(record), flush=True)
+            _say(act_line(record))
         if not answer.endswith(" ok"):
             self.log.warning("action failed", answer=answer)
         return answer.endswith(" ok")
@@ -429,11 +431,11 @@ class RescueAgent(EmbodiedAgent):
             return False
         thing = method.partition("-")[2]
         await self.go(target)
+        await self.work(WORK_TIME[verb])
         ok = await self.act(_ACTION[verb], thing)
         if not ok:  # stopped short of it: push up to it and try once more
             await self.go(target)
             ok = await self.act(_ACTION[verb], thing)
-        await self.work(WORK_TIME[verb])
         return ok
 
 
@@ -482,14 +484,6 @@ class Ambulance(RescueAgent):
         """Start as a rescue agent, then ask for the enabling commitments."""
         await super().setup()
         self.add_behaviour(self.requester)
-
-    def conclude(self, time: float, *, goal_met: bool) -> None:
-        """A delivery under way when the goal (civilians at the hospital) was met met it:
-        the world ends the run before the answer to the last drop comes back."""
-        if goal_met and self.running is not None and self.running[0].startswith("Deliver"):
-            method, start = self.running
-            self.done.append(Done(self.name, method, start, time, True))
-            self.running = None
 
     def enablers(self) -> dict[str, str]:
         """The objects in the way of each enabled method: ``{object: nonlocal method}``."""
@@ -540,10 +534,10 @@ class Ambulance(RescueAgent):
                 await self.body.wait_for(lambda p: not any(o.name in blockers for o in p.objects))
                 self.log.info("the way is clear", objects=waiting)
                 await self.go(point)
+        await self.work(WORK_TIME["Pickup"])
         seen = self.body.latest.objects if self.body.latest is not None else ()
         civilians = [o.name for o in seen if o.kind == "civilian"]
         results = [await self._pick_up_one(name) for name in civilians]
-        await self.work(WORK_TIME["Pickup"])
         self.carrying = [n for n, ok in zip(civilians, results, strict=True) if ok]
         return bool(civilians) and all(results)
 
@@ -559,8 +553,8 @@ class Ambulance(RescueAgent):
     async def _deliver(self) -> bool:
         for point in [*reversed(self.route[:-1]), DISPATCH["Hospital"]]:
             await self.go(point)
-        results = [await self.act("drop", name) for name in list(self.carrying)]
         await self.work(WORK_TIME["Deliver"])
+        results = [await self.act("drop", name) for name in list(self.carrying)]
         return bool(results) and all(results)
 
 
@@ -656,6 +650,14 @@ class _AskUntilAnswered(HelpRequester):
                     return
 
 
+def _say(line: str) -> None:
+    """Print ``line`` in one write: agents' processes share boot's stdout, and
+    ``print`` under ``PYTHONUNBUFFERED`` writes the newline separately, so another
+    process's line could land in between."""
+    sys.stdout.write(line + "\n")
+    sys.stdout.flush()
+
+
 async def _thread(work: Callable[[], T]) -> T:
     return await asyncio.to_thread(work)
 
@@ -738,15 +740,15 @@ async def run(config: RescueConfig) -> tuple[bool, list[RescueAgent], list[str]]
             await container.start(agent)
         await container.start(world)
         summary = await world.wait_summary()
+        for agent in agents:  # each ends once it has taken in the final percept
+            await agent.wait_deleted()
         lines = [
             *summary.lines(),
             "rescue: (one process: messages go directly, not by radio; "
             "agentrt boot routes them within comm range)",
         ]
         for agent in agents:
-            agent.conclude(summary.time, goal_met=summary.goal_met)
             lines += agent.report()
-            agent.reported = True
     return summary.goal_met, agents, lines
 
 

@@ -53,6 +53,12 @@ class Body:
         """The most recent percept, or None before the first."""
         return self._latest
 
+    @property
+    def ended(self) -> bool:
+        """The world's final percept arrived: the run is over and no percept follows
+        (a :meth:`wait_for` that the final percept does not satisfy waits for ever)."""
+        return self._latest is not None and self._latest.final
+
     def move_to(self, target: tuple[float, float]) -> None:
         """Steer to ``target`` at up to maximum speed and stop there."""
         self._command(MoveTo((float(target[0]), float(target[1]))))

@@ -21,6 +21,12 @@ order by an actuator behaviour, and each percept an ACL INFORM from ``world``
 that hands it to the body and advances :attr:`EmbodiedAgent.world_clock`. With
 radio routing on, both go through the world like every other message, so the
 agent needs nothing but its container.
+
+An embodied agent lives as long as its world: after the world's final percept
+(the run is over), once its behaviours have taken that percept in,
+:meth:`EmbodiedAgent.world_ended` is called, which deletes the agent (its
+``takedown`` runs, so it can report what it achieved, and it leaves the platform)
+before anyone stops its process.
 """
 
 from __future__ import annotations
@@ -85,6 +91,14 @@ class EmbodiedAgent(Agent):
         """
         return self.world_clock if self._world_time else super().clock
 
+    async def world_ended(self) -> None:
+        """The world sent its final percept and every behaviour waiting on the body has
+        seen it; by default the agent ends (``takedown`` runs, it leaves the platform).
+
+        Override it to keep the agent running without a world.
+        """
+        await self.delete()
+
     async def setup(self) -> None:
         """Start the body's feeder and actuator behaviours; call it from overrides."""
         world = AID(WORLD_AGENT)
@@ -106,10 +120,19 @@ class _PerceptFeeder(CyclicBehaviour):
             return
         content = message.content
         payload = content.encode() if isinstance(content, str) else (content or b"")
-        self._owner.body.on_percept(payload)
-        latest = self._owner.body.latest
+        body = self._owner.body
+        ended = body.ended
+        body.on_percept(payload)
+        latest = body.latest
         if latest is not None:
             self._owner.world_clock.advance_to(latest.time)
+        if body.ended and not ended:
+            # on_percept resolved the waiters' futures, which queued their tasks'
+            # wake-ups: one yield puts this task behind them, so every behaviour
+            # waiting on the body runs up to its next wait (records a method the
+            # final percept completed, say) before the agent ends.
+            await asyncio.sleep(0)
+            await self._owner.world_ended()
 
 
 class _Actuator(CyclicBehaviour):

@@ -31,7 +31,8 @@ class LocalWorld(Agent):
     """Agent ``world`` running ``scenario`` in this container.
 
     :attr:`summary` is set when the run ends; :meth:`wait_summary` waits for it.
-    The agent deletes itself at the end of the run.
+    The agent deletes itself at the end of the run, once the final percepts are
+    sent.
     """
 
     def __init__(
@@ -57,7 +58,7 @@ class LocalWorld(Agent):
             options=self._options,
         )
         live: set[str] = set()
-        self.add_behaviour(_Run(self, runner))
+        self.add_behaviour(_Run(self, runner, self._outgoing))
         self.add_behaviour(_Relay(runner))
         self.add_behaviour(_TrackLive(live))
         self.add_behaviour(_SendPercepts(self._outgoing, live))
@@ -88,16 +89,20 @@ class _QueuePort:
 
 
 class _Run(OneShotBehaviour):
-    def __init__(self, world: LocalWorld, runner: WorldRunner) -> None:
+    def __init__(
+        self, world: LocalWorld, runner: WorldRunner, outgoing: asyncio.Queue[tuple[str, bytes]]
+    ) -> None:
         super().__init__(name="world-run")
         self._world = world
         self._runner = runner
+        self._outgoing = outgoing
 
     async def run(self) -> None:
         try:
             self._world._finish(await self._runner.run())
         finally:
             self._runner.stop()
+        await self._outgoing.join()  # the final percepts are out
         await self._world.delete()
 
 
@@ -139,14 +144,17 @@ class _SendPercepts(CyclicBehaviour):
 
     async def run(self) -> None:
         agent, payload = await self._queue.get()
-        if agent not in self._live:
-            return  # no such agent (yet): a real world's percept would go unheard too
-        await self.send(
-            ACLMessage(
-                Performative.INFORM,
-                receivers=(AID(agent),),
-                content=payload.decode(),
-                language="json",
-                ontology=PERCEPT_ONTOLOGY,
+        try:
+            if agent not in self._live:
+                return  # no such agent (yet): a real world's percept would go unheard too
+            await self.send(
+                ACLMessage(
+                    Performative.INFORM,
+                    receivers=(AID(agent),),
+                    content=payload.decode(),
+                    language="json",
+                    ontology=PERCEPT_ONTOLOGY,
+                )
             )
-        )
+        finally:
+            self._queue.task_done()

@@ -182,6 +182,8 @@ class Percept:
         events: Things that happened to this agent since its last percept (action
             results, sensor contacts), oldest first, as short strings such as
             ``"sensor_begin destination"`` or ``"act pick_up victim1 ok"``.
+        final: The world's last percept: the run ended at this step and no
+            percept follows (every agent gets one, whatever its sensor period).
     """
 
     agent: str
@@ -193,6 +195,7 @@ class Percept:
     agents: tuple[SeenAgent, ...] = ()
     objects: tuple[SeenObject, ...] = ()
     events: tuple[str, ...] = ()
+    final: bool = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -211,7 +214,7 @@ class Perception:
         """Rows of the objects that agent row ``i`` senses, ascending."""
         return _slice(self.object_pairs, i)
 
-    def percept(self, i: int, events: tuple[str, ...] = ()) -> Percept:
+    def percept(self, i: int, events: tuple[str, ...] = (), *, final: bool = False) -> Percept:
         """Build the percept of agent row ``i`` (with ``events`` attached)."""
         snap = self.snapshot
         pos = snap.positions
@@ -241,6 +244,7 @@ class Perception:
             agents=agents,
             objects=objects,
             events=events,
+            final=final,
         )
 
 
@@ -306,6 +310,7 @@ def encode_percept(percept: Percept) -> bytes:
             "agents": [[a.name, a.position, a.velocity] for a in percept.agents],
             "objects": [[o.name, o.kind, o.position] for o in percept.objects],
             "events": percept.events,
+            "final": percept.final,
         }
     ).encode()
 
@@ -318,6 +323,9 @@ def decode_percept(payload: bytes) -> Percept:
     """
     data = json.loads(payload)
     try:
+        final = data["final"]
+        if not isinstance(final, bool):
+            raise ValueError(f"'final' must be true or false, not {final!r}")
         return Percept(
             agent=str(data["agent"]),
             step=int(data["step"]),
@@ -328,6 +336,7 @@ def decode_percept(payload: bytes) -> Percept:
             agents=tuple(SeenAgent(str(n), _pair(p), _pair(v)) for n, p, v in data["agents"]),
             objects=tuple(SeenObject(str(n), str(k), _pair(p)) for n, k, p in data["objects"]),
             events=tuple(str(e) for e in data["events"]),
+            final=final,
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f"percept: missing or malformed field ({exc})") from exc

@@ -22,6 +22,12 @@ Each step:
 6. end when the goal is met, ``max_time`` passes or :meth:`stop` is called;
 7. pace: ``speed`` 1 is real time, 2 twice as fast, 0 as fast as possible.
 
+When the run ends, every agent gets a final percept of the last step
+(:attr:`~world.perspective.Percept.final`), whatever its sensor period: it carries
+the events of that step (the answer to the action that met the goal, say), and it
+tells the agent that no percept follows, so the agent can finish its bookkeeping
+and report before its process is stopped.
+
 Pacing sleeps on the injected :class:`~agentrt.clock.Clock`, so a test drives the
 loop with a virtual clock and never sleeps.
 """
@@ -331,6 +337,7 @@ class WorldRunner:
                 await self._clock.sleep_until(start + snapshot.time / self.options.speed)
             else:
                 await asyncio.sleep(0)
+        self._publish_percepts(snapshot, final=True)
         return RunSummary(
             goal_met=goal,
             steps=snapshot.step,
@@ -376,16 +383,20 @@ class WorldRunner:
                         "world: %s -> %s %s", view.sender, record.receiver, record.outcome.value
                     )
 
-    def _publish_percepts(self, snapshot: Snapshot) -> None:
+    def _publish_percepts(self, snapshot: Snapshot, *, final: bool = False) -> None:
+        """Percepts of ``snapshot`` to the agents whose sensor period is due (all when
+        ``final``: the run is over, and the events still pending go with it)."""
         due = [
-            i for i, name in enumerate(snapshot.agents) if snapshot.step % self._periods[name] == 0
+            i
+            for i, name in enumerate(snapshot.agents)
+            if final or snapshot.step % self._periods[name] == 0
         ]
         if not due:
             return
         perception = perceive_all(snapshot)
         for i in due:
             name = snapshot.agents[i]
-            percept = perception.percept(i, self.physics.take_events(name))
+            percept = perception.percept(i, self.physics.take_events(name), final=final)
             self._port.percept(name, encode_percept(percept))
 
     async def _await_ready(self) -> None:

@@ -17,15 +17,22 @@ Body commands and percepts travel as ACL messages so an agent needs nothing but
 its container's transport: no second session, and the router's rules stay as
 small as "put on your own outbox, hear your own inbox".
 
+After a run that ended by itself (goal or ``max_time``), the world waits (at most
+:data:`LEAVE_GRACE_S`) until the scenario's agents have left the platform: told by
+the final percept that the run is over, they report and end
+(:meth:`~world.embodied.EmbodiedAgent.world_ended`), and a world that exited at
+once would have ``agentrt boot`` stop them first.
+
 Access control (who may put or subscribe where) is the router's, configured by
 :mod:`world.access`.
 """
 
 from __future__ import annotations
 
+import asyncio
 import logging
-from collections.abc import Callable
-from typing import final
+from collections.abc import Callable, Iterable
+from typing import Final, final
 
 from agentrt.acl import codec
 from agentrt.acl._exceptions import ACLDecodeError
@@ -37,7 +44,7 @@ from agentrt.state import AgentState
 from agentrt.transport.directory import AMSEntry
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_directory import encode_entry
-from agentrt.transport.zenoh_link import RawSample, ZenohLink
+from agentrt.transport.zenoh_link import Presence, RawSample, ZenohLink
 from world.access import WORLD_USER
 from world.scenario import Scenario
 from world.server import (
@@ -49,9 +56,12 @@ from world.server import (
     WorldRunner,
 )
 
-__all__ = ["decode_acl", "serve_world"]
+__all__ = ["LEAVE_GRACE_S", "decode_acl", "serve_world"]
 
 _log = logging.getLogger(__name__)
+
+LEAVE_GRACE_S: Final = 10.0
+"""Wall-clock seconds the world waits after its run for the agents to leave."""
 
 
 def decode_acl(payload: bytes) -> MessageView:
@@ -102,6 +112,39 @@ class _LinkPort:
         self._link.put(self._clock_key, payload)
 
 
+@final
+class _LiveAgents:
+    """Which of the scenario's agents are live on the platform (liveliness tokens).
+
+    Invariant: :attr:`_gone` is set exactly when none of them is live.
+    """
+
+    def __init__(self, names: Iterable[str]) -> None:
+        self._names = frozenset(names)
+        self._live: set[str] = set()
+        self._gone = asyncio.Event()
+        self._gone.set()
+
+    def note(self, presence: Presence) -> None:
+        if presence.agent not in self._names:
+            return
+        if presence.joined:
+            self._live.add(presence.agent)
+            self._gone.clear()
+        else:
+            self._live.discard(presence.agent)
+            if not self._live:
+                self._gone.set()
+
+    async def all_left(self, grace: float) -> None:
+        """Return once none is live, or after ``grace`` seconds (logging who stayed)."""
+        try:
+            async with asyncio.timeout(grace):
+                await self._gone.wait()
+        except TimeoutError:
+            _log.info("world: %s still live %g s after the run", sorted(self._live), grace)
+
+
 async def serve_world(
     scenario: Scenario,
     scenario_text: str,
@@ -111,8 +154,13 @@ async def serve_world(
     clock: Clock,
     options: RunOptions,
     on_start: Callable[[WorldRunner], None] | None = None,
+    leave_grace: float = LEAVE_GRACE_S,
 ) -> RunSummary:
     """Run the world on ``platform`` over zenoh until the run ends; close the link.
+
+    Unless stopped from outside, returns once the scenario's agents have left the
+    platform after the run (see the module docstring), or ``leave_grace`` seconds
+    after it at the latest.
 
     Args:
         scenario: The scenario to run.
@@ -123,6 +171,7 @@ async def serve_world(
         options: Speed, seed, recording, rendering.
         on_start: Called with the runner before the first step, e.g. to wire signal
             handlers to :meth:`WorldRunner.stop`.
+        leave_grace: Wall-clock seconds to wait for the agents to leave.
     """
     link = await ZenohLink.open(settings, platform)
     try:
@@ -140,12 +189,17 @@ async def serve_world(
         commands.set_handler(lambda s: runner.command(s.key.removeprefix(cmd_prefix), s.payload))
         outboxes = link.subscribe(keys.all("outbox"))
         outboxes.set_handler(lambda s: _outgoing(runner, link, s))
+        live = _LiveAgents(a.name for a in scenario.agents)
+        link.watch_presence().set_handler(live.note)
         entry = AMSEntry(AID(WORLD_USER, platform), AgentState.ACTIVE, link.session_id)
         await link.host(WORLD_USER, lambda: encode_entry(entry))
         link.put(keys.ams(WORLD_USER), encode_entry(entry))
         if on_start is not None:
             on_start(runner)
-        return await runner.run()
+        summary = await runner.run()
+        if not summary.stopped:  # stopped from outside: whoever stops it stops them too
+            await live.all_left(leave_grace)
+        return summary
     finally:
         link.close()
 

@@ -22,7 +22,12 @@ from scheduler import Verdict, coordination_requests, evaluate_request
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
-ACT = re.compile(r"^rescue: (\S+) at ([\d.]+) (\w+) (\S+) (ok|failed)$", re.MULTILINE)
+# Agents write each line at once, but boot's own lines (print under
+# PYTHONUNBUFFERED) may have another process's line between text and newline:
+# a line is found at its end, wherever it starts.
+ACT = re.compile(r"rescue: (\S+) at ([\d.]+) (\w+) (\S+) (ok|failed)$", re.MULTILINE)
+DONE = re.compile(r"rescue: (\S+) (\S+) [\d.]+-[\d.]+ (ok|failed)$", re.MULTILINE)
+QUALITY = re.compile(r"rescue: (\S+) quality achieved (\S+) by the methods finished", re.MULTILINE)
 CIVILIANS = {"Civilian-1", "Civilian-2"}
 
 
@@ -43,6 +48,18 @@ def _check_enables_order(acts: list[tuple[str, float, str, str, bool]]) -> None:
     assert {o for o, _ in pickups} == CIVILIANS
     assert all(agent == "Ambulance" for agent, _, a, _, _ in acts if a == "pick_up")
     assert min(t for _, t in pickups) >= max(cleared, extinguished)
+    # The world's answer to the drop that met the goal came back too.
+    drops = {o for agent, _, a, o, ok in acts if a == "drop" and ok and agent == "Ambulance"}
+    assert drops == CIVILIANS
+
+
+def _summaries(lines: str) -> dict[str, tuple[float, list[str]]]:
+    """Each agent's printed quality and the methods it printed as finished ok."""
+    finished: dict[str, list[str]] = {}
+    for agent, method, status in DONE.findall(lines):
+        if status == "ok":
+            finished.setdefault(agent, []).append(method)
+    return {agent: (float(q), finished.get(agent, [])) for agent, q in QUALITY.findall(lines)}
 
 
 Run = tuple[bool, list[RescueAgent], list[str]]
@@ -114,8 +131,12 @@ def _free_port() -> int:
 
 
 @pytest.mark.integration
-def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
+def test_boot_run_across_processes_completes(tmp_path: Path, one_run: Run) -> None:
     """``agentrt boot --agents scenarios/rescue.toml``, on a port of its own, at speed 8.
+
+    Every agent prints the quality it achieved, as in one process: the world's
+    final percept carries the answer to the drop that met the goal, and each
+    agent reports before its process is stopped.
 
     The GIF (and the recording that comes with it) is left out here: rendering
     takes longer than the run, and the world's tests cover the renderer.
@@ -152,6 +173,13 @@ def test_boot_run_across_processes_completes(tmp_path: Path) -> None:
     print(out)  # shown when the test fails
     assert boot.returncode == 0, out
     assert "world: goal met after" in out and "world exited with code 0" in out
+    # Each agent achieved what it achieves in one process (the same methods, so
+    # the same quality): the ambulance's delivery is finished, not cut short.
+    _, agents, _ = one_run
+    expected = {a.name: (a.achieved_quality(), [d.method for d in a.done]) for a in agents}
+    assert expected["Ambulance"] == (15.0, ["Pickup-Civilians", "Deliver-Civilians"])
+    assert _summaries(out) == expected, out
+    assert "running when the run ended" not in out
     _check_enables_order(_acts(out))
     # The Fire-Brigade starts out of the ambulance's comm range: the first call
     # for proposals is dropped, the ambulance moves closer and asks again.
