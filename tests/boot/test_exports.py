@@ -33,7 +33,9 @@ def test_zenoh_module_exports() -> None:
                                             "ZenohTransportStats"],
         agentrt.transport.zenoh_config: ["Mode", "ZenohSettings", "open_session"],
         agentrt.transport.zenoh_keys: ["InvalidNameError", "PlatformKeys", "validate_name"],
-        agentrt.transport.zenoh_bridge: ["BridgeClosedError", "BridgeStatistics", "LoopBridge"],
+        agentrt.transport.zenoh_bridge: [
+            "FEED_BATCH", "BridgeClosedError", "BridgeStatistics", "Channel", "LoopBridge",
+        ],
         agentrt.transport.zenoh_directory: [
             "DirectoryDecodeError", "ZenohWhitePages", "ZenohYellowPages", "decode_entry",
             "decode_services", "encode_entry", "encode_services",
