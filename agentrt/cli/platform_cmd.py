@@ -138,7 +138,10 @@ def _run(coro: Coroutine[object, object, int]) -> int:
 
 
 def _print(line: str) -> None:
-    print(line, flush=True)
+    # One write per line: unbuffered (PYTHONUNBUFFERED), print() writes the newline
+    # apart, and an agent process sharing the terminal could land between the two.
+    sys.stdout.write(line + "\n")
+    sys.stdout.flush()
 
 
 def _ps(args: argparse.Namespace) -> int:
