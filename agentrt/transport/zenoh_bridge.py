@@ -35,7 +35,7 @@ import asyncio
 import logging
 import threading
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Final, Generic, Protocol, TypeVar, final
 
@@ -139,25 +139,9 @@ class LoopBridge(Generic[T]):
         Called from zenoh's threads. Never raises: after ``close()`` (or if the loop
         has closed) the item is counted as dropped.
         """
-        with self._lock:
-            if self._unconsumed >= self._capacity and not self._closed:
-                self._blocked += 1
-                self._blocked_pushers += 1
-                while self._unconsumed >= self._capacity and not self._closed:
-                    self._not_full.wait()
-                self._blocked_pushers -= 1
-            if self._closed:
-                self._dropped_closed += 1
-                return
-            self._incoming.append(item)
-            self._unconsumed += 1
-            self._pushed += 1
-            wake = not self._wake_pending
-            self._wake_pending = True
-        if wake:
-            self._schedule_transfer()
+        self.push_many((item,))
 
-    def push_many(self, items: list[T]) -> None:
+    def push_many(self, items: Sequence[T]) -> None:
         """Queue ``items`` in order with one lock and at most one wake-up.
 
         Blocks while the bridge is full, as :meth:`push` does; never raises.

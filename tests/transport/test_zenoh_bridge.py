@@ -100,29 +100,35 @@ async def test_capacity_must_be_positive() -> None:
         LoopBridge(asyncio.get_running_loop(), 0)
 
 
+class WakeUps:
+    """Counts the loop's wake-ups from other threads (``call_soon_threadsafe``)."""
+
+    def __init__(self, loop: asyncio.AbstractEventLoop, monkeypatch: pytest.MonkeyPatch) -> None:
+        self.count = 0
+        schedule = loop.call_soon_threadsafe
+
+        def counting(callback: object, *args: object) -> asyncio.Handle:
+            self.count += 1
+            return schedule(callback, *args)  # type: ignore[arg-type]
+
+        monkeypatch.setattr(loop, "call_soon_threadsafe", counting)
+
+
 async def test_a_burst_from_a_thread_costs_one_loop_wake_up(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     loop = asyncio.get_running_loop()
-    wake_ups = 0
-    schedule = loop.call_soon_threadsafe
-
-    def counting(callback: object, *args: object) -> asyncio.Handle:
-        nonlocal wake_ups
-        wake_ups += 1
-        return schedule(callback, *args)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(loop, "call_soon_threadsafe", counting)
+    wake_ups = WakeUps(loop, monkeypatch)
     bridge: LoopBridge[int] = LoopBridge(loop, 1000)
     # The loop does not run while the thread pushes, so the burst is one hand-over.
     thread = threading.Thread(target=push_all, args=(bridge, 500))
     thread.start()
     thread.join()
-    assert wake_ups == 1
+    assert wake_ups.count == 1
     assert [await bridge.get() for _ in range(500)] == list(range(500))
     await asyncio.sleep(0)  # one loop pass: the scheduled hand-over runs (finding nothing)
     bridge.push(500)  # after the hand-over, the next item wakes the loop again
-    assert wake_ups == 2
+    assert wake_ups.count == 2
     assert await bridge.get() == 500
 
 
@@ -172,22 +178,14 @@ async def test_a_fed_channel_arrives_converted_in_order_one_wake_up_per_batch(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     loop = asyncio.get_running_loop()
-    wake_ups = 0
-    schedule = loop.call_soon_threadsafe
-
-    def counting(callback: object, *args: object) -> asyncio.Handle:
-        nonlocal wake_ups
-        wake_ups += 1
-        return schedule(callback, *args)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(loop, "call_soon_threadsafe", counting)
+    wake_ups = WakeUps(loop, monkeypatch)
     count = 2 * FEED_BATCH + 10
     channel = FakeChannel(range(count))  # all queued before the thread starts
     bridge: LoopBridge[int] = LoopBridge(loop, 10 * FEED_BATCH)
     bridge.feed(channel, lambda x: -x, "ordered")
     received = [await bridge.get() for _ in range(count)]
     assert received == [-i for i in range(count)]
-    assert wake_ups <= 3  # batches of FEED_BATCH, not one wake-up per item
+    assert wake_ups.count <= 3  # batches of FEED_BATCH, not one wake-up per item
     channel.close()
     await asyncio.to_thread(join_feeding_threads, "ordered")
     assert feeding_threads("ordered") == []

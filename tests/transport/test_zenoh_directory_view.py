@@ -28,6 +28,15 @@ async def link(endpoint: str) -> AsyncIterator[ZenohLink]:
         opened.close()
 
 
+def white_pages_on(link: ZenohLink) -> ZenohWhitePages:
+    """A view whose link is ``link``, fed only by the test (never started)."""
+
+    async def get_link(platform: str | None) -> ZenohLink:
+        return link
+
+    return ZenohWhitePages(get_link)
+
+
 def _announce(link: ZenohLink, name: str, state: AgentState = AgentState.ACTIVE) -> RawSample:
     entry = AMSEntry(AID(name, "t"), state, "c1")
     return RawSample(link.keys.ams(name), encode_entry(entry))
@@ -36,10 +45,7 @@ def _announce(link: ZenohLink, name: str, state: AgentState = AgentState.ACTIVE)
 async def test_joined_waits_for_the_token_when_the_announcement_comes_first(
     link: ZenohLink,
 ) -> None:
-    async def get_link(platform: str | None) -> ZenohLink:
-        return link
-
-    view = ZenohWhitePages(get_link)
+    view = white_pages_on(link)
     events = await view.subscribe()
     view._on_announce(_announce(link, "early"))
     assert events.receive_nowait() is None
@@ -62,10 +68,7 @@ async def test_joined_waits_for_the_token_when_the_announcement_comes_first(
 async def test_an_agent_that_leaves_before_its_token_arrives_never_joins(
     link: ZenohLink,
 ) -> None:
-    async def get_link(platform: str | None) -> ZenohLink:
-        return link
-
-    view = ZenohWhitePages(get_link)
+    view = white_pages_on(link)
     events = await view.subscribe()
     view._on_announce(_announce(link, "brief"))
     view._on_presence(Presence("brief", joined=False))
