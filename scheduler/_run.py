@@ -183,9 +183,7 @@ class Run:
                             done=self.done_ratio,
                         )
                         candidate = self.add(placed, keep=False)
-                        if self.keeps_obligations(candidate) and self.better(
-                            candidate, evaluation
-                        ):
+                        if self.keeps_obligations(candidate) and self.better(candidate, evaluation):
                             self.add(placed)
                             sequence, evaluation, improved = trial, candidate, True
                             break

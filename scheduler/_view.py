@@ -151,4 +151,3 @@ class View:
     def effects_out_of(self, label: str, kind: Effect) -> tuple[EffectView, ...]:
         """The effects of ``kind`` whose source is ``label``, in declaration order."""
         return tuple(e for e in self.out_of.get(label, ()) if e.kind is kind)
-

@@ -84,6 +84,7 @@ ONTOLOGY = "agentrt-coordination"
 
 T = TypeVar("T")
 
+
 class RunIn(Protocol):
     """How CPU-bound planning runs: ``await run_in(work)`` returns ``work()``."""
 
@@ -338,9 +339,11 @@ class HelpRequester(OneShotBehaviour):
             language="json",
             ontology=ONTOLOGY,
         )
-        result: ContractNetResult = await ContractNetInitiator(
-            cfp, timeout=self.timeout, decide=decide
-        ).start(self.agent).result()
+        result: ContractNetResult = (
+            await ContractNetInitiator(cfp, timeout=self.timeout, decide=decide)
+            .start(self.agent)
+            .result()
+        )
         verdict = verdicts[0] if verdicts else None
         if not agreed or not result.informs:
             return Exchange(request, None, verdict)

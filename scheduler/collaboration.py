@@ -286,9 +286,7 @@ def evaluate_request(
         return Decision(Verdict.ACCEPT, request, lost, schedule=kept)
     if counter:
         length = request.deadline - request.earliest_start_time
-        gaps = sorted(
-            {e.finish for e in without.elements} if without is not None else set()
-        )
+        gaps = sorted({e.finish for e in without.elements} if without is not None else set())
         for start in gaps:
             if start <= request.earliest_start_time + _EPSILON:
                 continue

@@ -65,8 +65,15 @@ def construct(
     """
     chosen = frozenset(methods)
     todo = [m for m in chosen if view.methods[m].local and m not in done]
-    return place(view, order(view, todo, chosen, obligations), now=now, chosen=chosen,
-                 promises=promises, obligations=obligations, done=done)
+    return place(
+        view,
+        order(view, todo, chosen, obligations),
+        now=now,
+        chosen=chosen,
+        promises=promises,
+        obligations=obligations,
+        done=done,
+    )
 
 
 def precedences(view: View, todo: Iterable[str]) -> dict[str, set[str]]:

@@ -436,9 +436,7 @@ def check_opening(
     if not message.receivers:
         raise ProtocolError(f"{who}: receivers: expected at least one")
     if message.reply_by is None and timeout is None:
-        raise ProtocolError(
-            f"{who}: give a timeout or a reply_by (no conversation waits forever)"
-        )
+        raise ProtocolError(f"{who}: give a timeout or a reply_by (no conversation waits forever)")
 
 
 def _undelivered_to(msg: ACLMessage) -> AID | None:

@@ -115,9 +115,10 @@ async def test_malformed_content_is_not_understood_and_the_helper_keeps_going(
         return Accept([])
 
     answers = []
-    for content in ('{"task": 3}', encode_request(
-        CoordinationRequest("Asker", "Police-B", HELP, 6.0, 2.0, 1.0)
-    )):
+    for content in (
+        '{"task": 3}',
+        encode_request(CoordinationRequest("Asker", "Police-B", HELP, 6.0, 2.0, 1.0)),
+    ):
         cfp = ACLMessage(
             Performative.CFP, receivers=(AID("Police-B"),), content=content, ontology=ONTOLOGY
         )

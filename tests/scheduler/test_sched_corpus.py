@@ -126,8 +126,7 @@ def test_the_validator_catches_broken_schedules() -> None:
 def test_the_validator_flags_deadline_misses_only_when_they_are_sure() -> None:
     # Slow takes 1 or 3 (expected 2); Late takes 2 and is due by 4; Sure takes 1, due by 1.
     structure = taems.loads(
-        group("q_sum", "Slow", "Late", "Sure")
-        + "(spec_method (label Slow) (agent A) (outcomes"
+        group("q_sum", "Slow", "Late", "Sure") + "(spec_method (label Slow) (agent A) (outcomes"
         " (short (density 0.5) (quality_distribution 1 1) (duration_distribution 1 1)"
         " (cost_distribution 1 1))"
         " (long (density 0.5) (quality_distribution 1 1) (duration_distribution 3 1)"

@@ -59,8 +59,10 @@ def test_q_sum_takes_any_subset_the_criteria_favour() -> None:
 
 def test_q_seq_runs_children_in_listed_order_even_against_deadlines() -> None:
     # EDF alone would run Second first (deadline 10); the seq QAF forbids that.
-    text = group("q_seq_sum", "First", "Second") + method("First", 1, 2) + method(
-        "Second", 1, 2, extra="(deadline 10)"
+    text = (
+        group("q_seq_sum", "First", "Second")
+        + method("First", 1, 2)
+        + method("Second", 1, 2, extra="(deadline 10)")
     )
     result = schedule(load(text), QUALITY)
     assert result.best is not None
@@ -224,9 +226,11 @@ def wide_structure() -> taems.Structure:
     branches = []
     text = ""
     for i in range(6):
-        text += task(f"T{i}", "q_max", f"M{i}a", f"M{i}b") + method(
-            f"M{i}a", 3 + i % 3, 2 + i % 2, 1
-        ) + method(f"M{i}b", 2 + i % 2, 1, 2)
+        text += (
+            task(f"T{i}", "q_max", f"M{i}a", f"M{i}b")
+            + method(f"M{i}a", 3 + i % 3, 2 + i % 2, 1)
+            + method(f"M{i}b", 2 + i % 2, 1, 2)
+        )
         branches.append(f"T{i}")
     return load(group("q_sum", *branches) + text)
 

@@ -50,9 +50,7 @@ def problems(
         if certain:
             earliest_finish = element.finish
             if element.finish > deadline + EPSILON:
-                found.append(
-                    f"{label}: finishes at {element.finish} after its deadline {deadline}"
-                )
+                found.append(f"{label}: finishes at {element.finish} after its deadline {deadline}")
         elif earliest_finish > deadline + EPSILON:
             found.append(
                 f"{label}: finishes at {earliest_finish} at best, after its deadline {deadline}"
