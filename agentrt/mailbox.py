@@ -13,6 +13,12 @@ transport.
 
 While the agent is suspended messages are still queued, but no waiting
 receiver is woken; resuming wakes them.
+
+Receiving with a template (JADE's ``receive(MessageTemplate)``) takes the first
+message of a queue that the template matches and leaves the others in order.
+Such receivers wait as *watchers*: every arrival wakes them all, because a
+message one of them cannot take may be the one another is waiting for (plain
+receivers are woken one per message).
 """
 
 from __future__ import annotations
@@ -51,11 +57,12 @@ class MailboxStats:
 class Inbox:
     """One queue of the mailbox, with the receivers waiting on it."""
 
-    __slots__ = ("items", "waiters", "template")
+    __slots__ = ("items", "waiters", "watchers", "template")
 
     def __init__(self, template: MessageTemplate | None) -> None:
         self.items: deque[ACLMessage] = deque()
         self.waiters: deque[asyncio.Future[None]] = deque()
+        self.watchers: list[asyncio.Future[None]] = []
         self.template = template
 
 
@@ -124,6 +131,8 @@ class Mailbox:
         items.append(msg)
         if not self._suspended:
             _wake_one(inbox)
+            if inbox.watchers:
+                _wake_all(inbox)
 
     def add_route(self, template: MessageTemplate) -> Inbox:
         """A new routed queue; it claims the kept messages ``template`` matches."""
@@ -160,12 +169,50 @@ class Mailbox:
             for _ in range(len(inbox.items)):
                 if not _wake_one(inbox):
                     break
+            if inbox.items and inbox.watchers:
+                _wake_all(inbox)
 
     def receive_nowait(self, inbox: Inbox) -> ACLMessage | None:
         """The next message of ``inbox``, or ``None``."""
         if inbox.items and not self._suspended:
             return inbox.items.popleft()
         return None
+
+    def take_matching(self, inbox: Inbox, template: MessageTemplate) -> ACLMessage | None:
+        """Remove and return the first message of ``inbox`` that ``template`` matches.
+
+        ``None`` when none does, or while the agent is suspended. A template that
+        raises counts as not matching (and is reported, as in routing).
+        """
+        if self._suspended:
+            return None
+        items = inbox.items
+        for index, msg in enumerate(items):
+            try:
+                hit = template.match(msg)
+            except Exception as exc:
+                if self._on_template_error is not None:
+                    self._on_template_error(template, exc)
+                return None
+            if hit:
+                del items[index]
+                return msg
+        return None
+
+    def add_watcher(self, inbox: Inbox) -> asyncio.Future[None]:
+        """Register and return a future resolved at the next arrival in ``inbox``."""
+        watcher: asyncio.Future[None] = asyncio.get_running_loop().create_future()
+        inbox.watchers.append(watcher)
+        return watcher
+
+    def discard_watcher(self, inbox: Inbox, waiter: asyncio.Future[None]) -> None:
+        """Forget a watcher (it never holds a wake-up another receiver needs)."""
+        if not waiter.done():
+            waiter.cancel()
+        try:
+            inbox.watchers.remove(waiter)
+        except ValueError:
+            pass
 
     def add_waiter(self, inbox: Inbox) -> asyncio.Future[None]:
         """Register and return a future resolved when ``inbox`` gets a message."""
@@ -188,6 +235,13 @@ class Mailbox:
         """The current counters as a frozen snapshot."""
         queued = len(self.kept.items) + sum(len(r.items) for r in self._routes)
         return MailboxStats(self._capacity, queued, self._received, self._dropped)
+
+
+def _wake_all(inbox: Inbox) -> None:
+    watchers, inbox.watchers = inbox.watchers, []
+    for watcher in watchers:
+        if not watcher.done():
+            watcher.set_result(None)
 
 
 def _wake_one(inbox: Inbox) -> bool:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import functools
 from enum import Enum
 from typing import TYPE_CHECKING, ClassVar, final
 
@@ -183,7 +184,11 @@ class Behaviour:
     # -------------------------------------------------------------- messaging
 
     # The timeout runs on the container's clock, which asyncio.timeout cannot follow.
-    async def receive(self, timeout: float | None = None) -> ACLMessage | None:  # noqa: ASYNC109
+    async def receive(
+        self,
+        timeout: float | None = None,  # noqa: ASYNC109
+        template: MessageTemplate | None = None,
+    ) -> ACLMessage | None:
         """Wait for the next message for this behaviour.
 
         Messages come from the behaviour's route (see :meth:`Agent.add_behaviour`;
@@ -191,30 +196,49 @@ class Behaviour:
         container's clock: ``None`` waits as long as it takes, so the result is
         ``None`` only when a given timeout passes first. While the agent is
         suspended it returns nothing: it waits for the resume.
+
+        ``template`` narrows the call to the first waiting message it matches, as
+        JADE's ``receive(MessageTemplate)`` does; messages it does not match stay
+        queued, in order, for later calls.
         """
-        agent = self.agent
-        mailbox = agent._mailbox
+        mailbox = self.agent._mailbox
         inbox = self._root_inbox()
-        msg = mailbox.receive_nowait(inbox)
+        if template is None:
+            msg = mailbox.receive_nowait(inbox)
+        else:
+            msg = mailbox.take_matching(inbox, template)
         if msg is not None:
             return msg
-        deadline = None if timeout is None else agent.clock.now() + timeout
+        return await self._wait_for_message(inbox, template, timeout)
+
+    async def _wait_for_message(
+        self, inbox: Inbox, template: MessageTemplate | None, wait_s: float | None
+    ) -> ACLMessage | None:
+        agent = self.agent
+        mailbox = agent._mailbox
+        if template is None:
+            take = functools.partial(mailbox.receive_nowait, inbox)
+            wait, forget = mailbox.add_waiter, mailbox.discard_waiter
+        else:
+            take = functools.partial(mailbox.take_matching, inbox, template)
+            wait, forget = mailbox.add_watcher, mailbox.discard_watcher
+        deadline = None if wait_s is None else agent.clock.now() + wait_s
         agent._blocked += 1
         try:
             while True:
-                waiter = mailbox.add_waiter(inbox)
+                waiter = wait(inbox)
                 self._waited = True  # the step yields to the loop here
                 try:
                     if deadline is None:
                         await waiter
                     elif not await _supervisor.wait_or_deadline(waiter, agent.clock, deadline):
-                        mailbox.discard_waiter(inbox, waiter)
+                        forget(inbox, waiter)
                         await agent._wait_resumed()
-                        return mailbox.receive_nowait(inbox)
+                        return take()
                 except BaseException:
-                    mailbox.discard_waiter(inbox, waiter)
+                    forget(inbox, waiter)
                     raise
-                msg = mailbox.receive_nowait(inbox)
+                msg = take()
                 if msg is not None:
                     return msg
         finally:

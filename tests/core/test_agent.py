@@ -19,6 +19,7 @@ from agentrt import (
     FailurePolicy,
     MessageTemplate,
     OneShotBehaviour,
+    ParallelBehaviour,
     Performative,
     Service,
     TickerBehaviour,
@@ -454,3 +455,103 @@ async def test_a_stuck_takedown_is_cut_short_at_its_deadline(container: Containe
     assert container.clock.now() == 3.0
     assert [e["event"] for e in logs] == ["takedown timed out"]
     assert state(agent) is AgentState.DELETED
+
+
+async def test_receive_with_a_template_takes_the_first_match_and_leaves_the_rest_in_order(
+    container: Container,
+) -> None:
+    got: list[str] = []
+
+    async def listen(b: Behaviour) -> None:
+        await b.sleep(1.0)  # the three messages are all queued by now
+        wanted = MessageTemplate(conversation_id="b")
+        first = await b.receive(template=wanted)
+        assert first is not None
+        got.append(str(first.content))
+        while (rest := b.receive_nowait()) is not None:
+            got.append(str(rest.content))
+
+    async def talk(b: Behaviour) -> None:
+        for conversation, content in (("a", "a1"), ("b", "b1"), ("a", "a2")):
+            await b.send(inform("listener", content, conversation_id=conversation))
+
+    listener = Call(listen)
+    await container.start(Host("listener", listener))
+    await container.start(Host("talker", Call(talk)))
+    await listener.wait_ended()
+    assert got == ["b1", "a1", "a2"]
+
+
+async def test_receive_with_a_template_waits_past_other_messages_and_times_out(
+    container: Container,
+) -> None:
+    results: list[tuple[str | None, float]] = []
+
+    async def listen(b: Behaviour) -> None:
+        wanted = MessageTemplate(performative=Performative.AGREE)
+        got = await b.receive(timeout=5.0, template=wanted)  # only INFORMs come by 5 s
+        results.append((None if got is None else str(got.content), b.clock.now()))
+        got = await b.receive(template=wanted)
+        results.append((None if got is None else str(got.content), b.clock.now()))
+        got = await b.receive()
+        results.append((None if got is None else str(got.content), b.clock.now()))
+
+    async def talk(b: Behaviour) -> None:
+        await b.sleep(1.0)
+        await b.send(inform("listener", "not this"))
+        await b.sleep(9.0)
+        agree = ACLMessage(Performative.AGREE, receivers=(AID("listener"),), content="yes")
+        await b.send(agree)
+
+    listener = Call(listen)
+    await container.start(Host("listener", listener))
+    await container.start(Host("talker", Call(talk)))
+    await listener.wait_ended()
+    assert results == [(None, 5.0), ("yes", 10.0), ("not this", 10.0)]
+
+
+async def test_sub_behaviours_waiting_with_different_templates_each_get_theirs(
+    container: Container,
+) -> None:
+    got: dict[str, str] = {}
+
+    def waiting_for(conversation: str) -> Call:
+        async def wait(b: Behaviour) -> None:
+            msg = await b.receive(template=MessageTemplate(conversation_id=conversation))
+            assert msg is not None
+            got[conversation] = str(msg.content)
+
+        return Call(wait)
+
+    both = ParallelBehaviour()
+    for conversation in ("x", "y"):
+        both.add_sub_behaviour(waiting_for(conversation))
+
+    async def talk(b: Behaviour) -> None:
+        await b.sleep(1.0)  # both are waiting: the first arrival is for the second waiter
+        await b.send(inform("listener", "for y", conversation_id="y"))
+        await b.send(inform("listener", "for x", conversation_id="x"))
+
+    await container.start(Host("listener", both))
+    await container.start(Host("talker", Call(talk)))
+    await both.wait_ended()
+    assert got == {"x": "for x", "y": "for y"}
+
+
+async def test_receive_with_a_template_waits_while_suspended(container: Container) -> None:
+    stamps: list[float] = []
+
+    async def listen(b: Behaviour) -> None:
+        msg = await b.receive(template=MessageTemplate(conversation_id="c"))
+        assert msg is not None
+        stamps.append(b.clock.now())
+
+    listener = Call(listen)
+    agent = await container.start(Host("a", listener))
+    agent.suspend()
+    await container.start(Host("talker", Call(lambda b: b.send(inform("a", conversation_id="c")))))
+    await container.clock.sleep(5.0)
+    assert stamps == []
+    agent.resume()
+    await listener.wait_ended()
+    assert stamps == [5.0]
