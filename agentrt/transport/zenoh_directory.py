@@ -186,10 +186,11 @@ class ZenohWhitePages:
         self._changed = asyncio.Event()
         self._link: ZenohLink | None = None
         self._snapshot_taken = False
+        self._settled = True  # False: the view may lack agents live before it started
 
     # views, fed by the transport once the link is open
-    async def start(self, link: ZenohLink) -> None:
-        """Start watching liveliness and announcements, and settle.
+    async def start(self, link: ZenohLink, *, settle: bool = True) -> None:
+        """Start watching liveliness and announcements, and settle (when ``settle``).
 
         Settling: a peer that has just opened its session learns the existing
         declarations of the platform from its neighbours within a few
@@ -197,12 +198,17 @@ class ZenohWhitePages:
         them. The current liveliness tokens arrive as a burst of join events, so
         the start waits until :data:`SETTLE_QUIET_S` passes without one (at most
         :data:`SETTLE_MAX_S`). Clients route everything through their router and
-        need no settling, but it does them no harm.
+        need no settling (``settle=False``); their view may then still lack agents
+        that were live before it started, so :meth:`register` asks the router
+        whether the name is live instead of trusting the view.
         """
         loop = asyncio.get_running_loop()
         self._link = link
+        self._settled = settle
         link.watch_presence().set_handler(self._on_presence)
         link.subscribe(link.keys.all("ams")).set_handler(self._on_announce)
+        if not settle:
+            return
         deadline = loop.time() + SETTLE_MAX_S
         while (remaining := deadline - loop.time()) > 0:
             self._activity.clear()
@@ -313,7 +319,9 @@ class ZenohWhitePages:
         link = await self._get_link(entry.aid.platform)
         if entry.aid in self._hosted:
             raise AgentNameInUseError(entry.aid, self._hosted[entry.aid][1].container)
-        if self.is_live(entry.aid.name):
+        if self.is_live(entry.aid.name) or (
+            not self._settled and await link.is_live(entry.aid.name)
+        ):
             replies = await link.query(link.keys.ams(entry.aid.name), window_s=0.2)
             holder = next((e.container for r in replies if (e := self._decode(r))), None)
             raise AgentNameInUseError(entry.aid, holder)

@@ -187,7 +187,7 @@ class ZenohTransport:
                     link.close()
                     raise TransportClosedError("the zenoh transport is closed")
                 try:
-                    await self._ams.start(link)
+                    await self._ams.start(link, settle=self._settings.mode != "client")
                     await self._df.start(link)
                 except BaseException:
                     link.close()

@@ -255,3 +255,24 @@ async def test_the_publisher_to_an_agent_that_left_is_undeclared_and_redeclared_
     assert (await bob.get()).content == "again"
     assert bob_inbox in first.publisher_keys()
     assert alice.empty()
+
+
+async def test_a_client_refuses_a_name_live_before_it_joined_without_settling(
+    endpoint: str,
+) -> None:
+    # Clients skip the settle, so right after opening their view may not hold the
+    # agents already live; the name check asks the router instead.
+    router = ZenohTransport(listen=[endpoint], mode="router", platform="t")
+    first = ZenohTransport(connect=[endpoint], mode="client", platform="t")
+    late = ZenohTransport(connect=[endpoint], mode="client", platform="t")
+    try:
+        await router.open()
+        await join(first, "solo", "c1")
+        await late.open()
+        with pytest.raises(AgentNameInUseError, match="in container 'c1'"):
+            await late.ams.register(AMSEntry(aid("solo"), AgentState.ACTIVE, "c2"))
+        await late.ams.register(AMSEntry(aid("other"), AgentState.ACTIVE, "c2"))
+    finally:
+        await late.aclose()
+        await first.aclose()
+        await router.aclose()
