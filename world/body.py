@@ -4,6 +4,11 @@ A :class:`Body` turns calls such as ``move_to((x, y))`` into commands for the wo
 and hands out the percepts the world sends this agent alone. It holds nothing
 else: there is no call that returns world state beyond the agent's own perception.
 
+Several behaviours of one agent read percepts each through its own
+:class:`PerceptReader` (:meth:`Body.reader`), as ROS subscribers each get every
+message: a reader's cursor is its own, so readers never take percepts from one
+another.
+
 The body is transport-agnostic: it is given a ``send`` function for commands and
 fed percept payloads with :meth:`Body.on_percept`; :class:`world.embodied.EmbodiedAgent`
 wires both to ACL messages to and from agent ``world``.
@@ -19,7 +24,7 @@ from typing import final
 from world.actions import Act, Command, MoveTo, Ready, SetVelocity, Stop, encode_command
 from world.perspective import Percept, decode_percept
 
-__all__ = ["Body"]
+__all__ = ["Body", "PerceptReader"]
 
 _log = logging.getLogger(__name__)
 
@@ -28,11 +33,23 @@ _log = logging.getLogger(__name__)
 class Body:
     """The body of agent ``name``.
 
+    Percepts are "latest wins": the body keeps only the newest, and one older
+    than it is dropped. Each :class:`PerceptReader` gets every percept newer than
+    the one it last got, so a reader that keeps up sees them all, and a slow one
+    skips to the newest, never back.
+
     Args:
         name: The agent's name (its body in the scenario).
         send: Puts one encoded command on the world's command key; must not block.
-        sync: The world runs step-synchronously: :meth:`perceive` first tells the
-            world that the agent is done with the previous percept.
+        sync: The world runs step-synchronously: it waits at each step for the
+            agent's ``Ready``. The agent is done with step N once every open reader
+            is done with it, that is has asked for a percept newer than N (or was
+            closed); the body then sends ``Ready(N)``, once, and never for a step
+            older than one it already said. An open reader that is not reading
+            holds the world back (up to its think time each step), so close a
+            reader you stop using, and open readers before the first percept (in
+            ``setup``) if none may miss a step. With no reader open the body says
+            nothing.
     """
 
     def __init__(self, name: str, send: Callable[[bytes], None], *, sync: bool = False) -> None:
@@ -40,7 +57,9 @@ class Body:
         self._send = send
         self._sync = sync
         self._latest: Percept | None = None
-        self._taken = -1
+        self._readers: list[PerceptReader] = []
+        self._own: PerceptReader | None = None
+        self._ready = -1
         self._waiters: list[asyncio.Future[None]] = []
         self.percepts = 0
         """Percepts received so far."""
@@ -76,13 +95,26 @@ class Body:
         as a percept event such as ``"act pick_up victim1 ok"``."""
         self._command(Act(name, target))
 
+    def reader(self) -> PerceptReader:
+        """Open a reader of this body's percepts with a cursor of its own.
+
+        Give each behaviour that loops on percepts its own reader: each then gets
+        every percept, whatever the others read. In sync mode the reader counts
+        towards ``Ready`` from now until it is closed.
+        """
+        return PerceptReader(self)
+
     async def perceive(self) -> Percept:
-        """Wait for a percept newer than the one this method last returned."""
-        if self._sync and self._taken >= 0:
-            self._command(Ready(self._taken))
-        percept = await self.wait_for(lambda p: p.step > self._taken)
-        self._taken = percept.step
-        return percept
+        """Wait for a percept newer than the one this method last returned.
+
+        This is :meth:`PerceptReader.next` on the body's own reader, opened by the
+        first call: one cursor shared by every caller, which suits one behaviour
+        reading percepts. Several callers take percepts from each other (each gets
+        only the ones the others did not): give each its own :meth:`reader`.
+        """
+        if self._own is None:
+            self._own = self.reader()
+        return await self._own.next()
 
     async def wait_for(self, predicate: Callable[[Percept], bool]) -> Percept:
         """Wait until a percept satisfies ``predicate`` (the latest is checked first)."""
@@ -120,3 +152,69 @@ class Body:
 
     def _command(self, command: Command) -> None:
         self._send(encode_command(command))
+
+    def _readers_moved(self) -> None:
+        """Say ``Ready`` for the newest step that every open reader is done with."""
+        if not self._sync or not self._readers:
+            return
+        done = min(r._done for r in self._readers)
+        if done > self._ready:
+            self._ready = done
+            self._command(Ready(done))
+
+    def _open(self, reader: PerceptReader) -> None:
+        self._readers.append(reader)
+
+    def _close(self, reader: PerceptReader) -> None:
+        self._readers.remove(reader)
+        self._readers_moved()
+
+
+@final
+class PerceptReader:
+    """One reader's cursor on a :class:`Body`'s percepts, open until :meth:`close`.
+
+    Args:
+        body: The body to read; :meth:`Body.reader` is the usual way to open one.
+
+    Invariants: :meth:`next` returns percepts of strictly increasing step, each the
+    newest the body had when it returned (a slow reader skips, never goes back);
+    a reader moves only its own cursor, so readers do not affect each other's
+    percepts (in sync mode they share the one ``Ready``, see :class:`Body`).
+    """
+
+    def __init__(self, body: Body) -> None:
+        self._body = body
+        self._step = -1
+        self._done = -1
+        self._closed = False
+        body._open(self)
+
+    @property
+    def step(self) -> int:
+        """The step of the percept this reader last got, or -1 before its first."""
+        return self._step
+
+    async def next(self) -> Percept:
+        """Wait for a percept newer than the one this reader last got and return it.
+
+        Calling it says this reader is done with the percept it last got (in sync
+        mode that may send ``Ready``); a cancelled call leaves the cursor where it was.
+
+        Raises:
+            RuntimeError: The reader was closed.
+        """
+        if self._closed:
+            raise RuntimeError("PerceptReader.next() on a closed reader")
+        if self._done < self._step:
+            self._done = self._step
+            self._body._readers_moved()
+        percept = await self._body.wait_for(lambda p: p.step > self._step)
+        self._step = percept.step
+        return percept
+
+    def close(self) -> None:
+        """Stop reading (idempotent): the world no longer waits for this reader."""
+        if not self._closed:
+            self._closed = True
+            self._body._close(self)

@@ -78,7 +78,8 @@ class EmbodiedAgent(Agent):
         self._world_time = world_time
         self._commands: asyncio.Queue[bytes] = asyncio.Queue()
         self.body = Body(name, self._commands.put_nowait, sync=sync)
-        """This agent's body: ``move_to``, ``set_velocity``, ``stop``, ``act``, ``perceive``."""
+        """This agent's body: ``move_to``, ``set_velocity``, ``stop``, ``act``, ``perceive``
+        (``reader()`` for each behaviour that reads percepts, when several do)."""
         self.world_clock = WorldClock()
         """Simulated time as of the latest percept (the core's Clock Protocol)."""
 

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from agentrt.behaviours.simple import CyclicBehaviour
 from agentrt.behaviours.timed import TickerBehaviour
 from agentrt.clock import VirtualClock
 from agentrt.container import Container
 from world import Scenario
+from world.body import PerceptReader
 from world.embodied import EmbodiedAgent
 from world.local import LocalWorld
 from world.server import RunOptions
@@ -55,3 +57,45 @@ async def test_embodied_agent_moves_and_ticks_on_world_time(two_agents_text: str
     # ends right after its last step, without pacing it).
     assert container_clock.now() == 2 * (summary.time - 0.02)
     assert summary.positions["commAgent"][0] > 150.0
+
+
+class _Reads(CyclicBehaviour):
+    def __init__(self, reader: PerceptReader, steps: list[int]) -> None:
+        super().__init__()
+        self._reader = reader
+        self.steps = steps
+
+    async def run(self) -> None:
+        self.steps.append((await self._reader.next()).step)
+
+
+class _TwoReaders(EmbodiedAgent):
+    def __init__(self, name: str) -> None:
+        super().__init__(name, sync=True)
+        self.steps: tuple[list[int], list[int]] = ([], [])
+
+    async def setup(self) -> None:
+        await super().setup()
+        # Readers opened before the first percept: in sync mode neither misses one.
+        for steps in self.steps:
+            self.add_behaviour(_Reads(self.body.reader(), steps))
+
+
+async def test_two_behaviours_of_one_agent_each_see_every_percept(two_agents_text: str) -> None:
+    from world import parse_scenario
+
+    scenario = parse_scenario(two_agents_text.replace("dt = 0.02", "dt = 0.02\nmax_time = 1"))
+    world = LocalWorld(scenario, options=RunOptions(speed=0, sync=True, think_time=30.0))
+    agents = [_TwoReaders("commAgent"), _TwoReaders("recAgent")]
+    async with Container(platform="t", clock=VirtualClock(autojump=True)) as container:
+        for agent in agents:
+            await container.start(agent)
+        await container.start(world)
+        summary = await world.wait_summary()
+        for agent in agents:
+            await agent.wait_deleted()  # by itself, once its behaviours took the final percept
+    assert summary.steps == 50
+    # 20 Hz sensors at dt 0.02 s: a percept every 2 steps, then the final one.
+    every = [*range(0, 50, 2), 50]
+    for agent in agents:
+        assert agent.steps == (every, every)
