@@ -203,12 +203,14 @@ class LoopBridge(Generic[T]):
                 if item is None:
                     break
                 raw.append(item)
-            try:
-                batch = [convert(item) for item in raw]
-            except Exception:
-                _log.exception("bridge feed: a sample could not be converted; its batch is dropped")
-                continue
-            self.push_many(batch)
+            batch = []
+            for item in raw:
+                try:
+                    batch.append(convert(item))
+                except Exception:  # that sample alone is lost; the rest go on
+                    _log.exception("bridge feed: a sample could not be converted; dropped")
+            if batch:
+                self.push_many(batch)
 
     # -- the loop ----------------------------------------------------------------
     def _transfer(self) -> None:

@@ -234,3 +234,18 @@ async def test_a_fed_bridge_gets_samples_from_a_real_zenoh_channel(endpoint: str
         assert feeding_threads("bridge/t") == []
     finally:
         session.close()  # type: ignore[no-untyped-call]
+
+
+async def test_a_sample_that_cannot_be_converted_is_dropped_alone() -> None:
+    def convert(item: int) -> int:
+        if item == 2:
+            raise ValueError("bad sample")
+        return item
+
+    channel = FakeChannel(range(5))
+    bridge: LoopBridge[int] = LoopBridge(asyncio.get_running_loop(), 16)
+    bridge.feed(channel, convert, "convert")
+    assert [await bridge.get() for _ in range(4)] == [0, 1, 3, 4]
+    channel.close()
+    await asyncio.to_thread(join_feeding_threads, "convert")
+    assert feeding_threads("convert") == []
