@@ -268,6 +268,7 @@ async def test_a_client_refuses_a_name_live_before_it_joined_without_settling(
     try:
         await router.open()
         await join(first, "solo", "c1")
+        await router.ams.wait_live({"solo"})  # the router has the token: "solo" is live
         await late.open()
         with pytest.raises(AgentNameInUseError, match="in container 'c1'"):
             await late.ams.register(AMSEntry(aid("solo"), AgentState.ACTIVE, "c2"))
