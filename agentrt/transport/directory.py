@@ -11,7 +11,7 @@ All methods are called on the event-loop thread; subscriptions are fed on it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
@@ -29,6 +29,7 @@ __all__ = [
     "Service",
     "WhitePages",
     "YellowPages",
+    "select_entries",
 ]
 
 
@@ -46,6 +47,24 @@ class AMSEntry:
     aid: AID
     state: AgentState
     container: str
+
+
+def select_entries(
+    entries: Iterable[AMSEntry],
+    *,
+    aid: AID | None = None,
+    state: AgentState | None = None,
+    container: str | None = None,
+) -> list[AMSEntry]:
+    """The entries matching every criterion given, sorted by AID: ``WhitePages.search``."""
+    found = [
+        e
+        for e in entries
+        if (aid is None or e.aid == aid)
+        and (state is None or e.state is state)
+        and (container is None or e.container == container)
+    ]
+    return sorted(found, key=lambda e: str(e.aid))
 
 
 @final

@@ -21,6 +21,7 @@ from agentrt.transport.directory import (
     AMSEventKind,
     DFEntry,
     Service,
+    select_entries,
 )
 from agentrt.transport.subscription import Subscription
 
@@ -84,14 +85,7 @@ class InMemoryWhitePages(_Closable):
     ) -> list[AMSEntry]:
         """The live agents matching every criterion given."""
         self._check_open()
-        found = [
-            e
-            for e in self._entries.values()
-            if (aid is None or e.aid == aid)
-            and (state is None or e.state is state)
-            and (container is None or e.container == container)
-        ]
-        return sorted(found, key=lambda e: str(e.aid))
+        return select_entries(self._entries.values(), aid=aid, state=state, container=container)
 
     async def subscribe(self) -> Subscription[AMSEvent]:
         """Join/leave/state events from now on."""

@@ -32,7 +32,14 @@ from typing import Final, final
 from agentrt.acl.aid import AID
 from agentrt.state import AgentState
 from agentrt.transport._exceptions import AgentNameInUseError
-from agentrt.transport.directory import AMSEntry, AMSEvent, AMSEventKind, DFEntry, Service
+from agentrt.transport.directory import (
+    AMSEntry,
+    AMSEvent,
+    AMSEventKind,
+    DFEntry,
+    Service,
+    select_entries,
+)
 from agentrt.transport.subscription import Subscription
 from agentrt.transport.zenoh_link import HostedAgent, Presence, RawSample, ZenohLink
 
@@ -363,14 +370,7 @@ class ZenohWhitePages:
         link = await self._get_link(None if aid is None else aid.platform)
         key = link.keys.all("ams") if aid is None else link.keys.ams(aid.name)
         entries = {e.aid: e for r in await link.query(key) if (e := self._decode(r))}
-        found = [
-            e
-            for e in entries.values()
-            if (aid is None or e.aid == aid)
-            and (state is None or e.state is state)
-            and (container is None or e.container == container)
-        ]
-        return sorted(found, key=lambda e: str(e.aid))
+        return select_entries(entries.values(), aid=aid, state=state, container=container)
 
     async def subscribe(self) -> Subscription[AMSEvent]:
         """Joins, leaves and state changes seen from now on."""
