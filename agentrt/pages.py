@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, final
 
 from agentrt.acl.aid import AID
 from agentrt.state import AgentState
-from agentrt.transport.directory import AMSEntry, AMSEvent, DFEntry, Service
+from agentrt.transport.directory import AMSEntry, AMSEvent, DFEntry, Service, wait_joined
 from agentrt.transport.subscription import Subscription
 
 if TYPE_CHECKING:
@@ -49,6 +49,13 @@ class AgentAMS:
     async def subscribe(self) -> Subscription[AMSEvent]:
         """Join, leave and state-change events from now on; close it when done."""
         return await self._agent._require_transport().ams.subscribe()
+
+    async def wait_joined(self, *names: str) -> None:
+        """Wait until every agent named is live (those that start later too).
+
+        Waits as long as it takes: bound it with ``asyncio.timeout``.
+        """
+        await wait_joined(self._agent._require_transport().ams, names)
 
 
 @final

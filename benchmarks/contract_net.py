@@ -42,7 +42,7 @@ from agentrt.protocols import (  # noqa: E402
     Decision,
     Round,
 )
-from agentrt.transport import AMSEventKind, Transport  # noqa: E402
+from agentrt.transport.directory import wait_joined  # noqa: E402
 from agentrt.transport.zenoh_transport import ZenohTransport  # noqa: E402
 
 PLATFORM = "bench"
@@ -96,18 +96,6 @@ async def one_process(responders: int, count: int) -> list[float]:
         return await rounds(boss, bidder_names(responders), count)
 
 
-async def wait_live(transport: Transport, names: Sequence[str]) -> None:
-    events = await transport.ams.subscribe()
-    try:
-        pending = set(names) - {e.aid.name for e in await transport.ams.search()}
-        while pending:
-            event = await events.receive()
-            if event.kind is AMSEventKind.JOINED:
-                pending.discard(event.entry.aid.name)
-    finally:
-        await events.aclose()
-
-
 async def many_processes(responders: int, processes: int, count: int) -> list[float]:
     endpoint = free_endpoint()
     names = bidder_names(responders)
@@ -122,7 +110,7 @@ async def many_processes(responders: int, processes: int, count: int) -> list[fl
                 children.append(
                     await asyncio.to_thread(subprocess.Popen, command, stdin=subprocess.PIPE)
                 )
-            await wait_live(transport, names)
+            await wait_joined(transport.ams, names)
             return await rounds(boss, names, count)
     finally:
         for child in children:

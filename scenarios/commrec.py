@@ -28,7 +28,6 @@ from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
 from agentrt.acl.template import MessageTemplate
 from agentrt.behaviours.simple import OneShotBehaviour
-from agentrt.transport.directory import AMSEventKind
 from world.embodied import EmbodiedAgent
 
 __all__ = ["CommAgent", "DemoConfig", "RecAgent", "main", "nearest"]
@@ -85,7 +84,7 @@ class _Propose(OneShotBehaviour):
     async def run(self) -> None:
         owner = self._owner
         partner = AID(owner.partner)
-        await _wait_live(owner, owner.partner)
+        await owner.ams.wait_joined(owner.partner)
         await owner.body.wait_for(lambda p: True)  # the world knows us
         await self.send(
             ACLMessage(
@@ -139,16 +138,6 @@ class _WatchSensor(OneShotBehaviour):
     async def run(self) -> None:
         event = await self._owner.body.wait_event(lambda e: e.startswith("sensor_begin"))
         self._owner.log.info("sensor detected an object without colliding", contact=event)
-
-
-async def _wait_live(agent: EmbodiedAgent, name: str) -> None:
-    """Wait until ``name`` is in the white pages (it may start after us)."""
-    async with await agent.ams.subscribe() as events:
-        if await agent.ams.search(aid=name):
-            return
-        async for event in events:
-            if event.kind is AMSEventKind.JOINED and event.entry.aid.name == name:
-                return
 
 
 DEFAULT_SCENARIO = HERE / "commrec.world.toml"

@@ -30,6 +30,7 @@ __all__ = [
     "WhitePages",
     "YellowPages",
     "select_entries",
+    "wait_joined",
 ]
 
 
@@ -204,3 +205,20 @@ class YellowPages(Protocol):
         The caller owns the subscription and closes it.
         """
         ...
+
+
+async def wait_joined(pages: WhitePages, names: Iterable[str]) -> None:
+    """Return once every agent in ``names`` is in ``pages``, already or by a JOINED event.
+
+    It subscribes before it searches, so an agent that joins in between is not
+    missed. It waits as long as it takes: bound it with ``asyncio.timeout``.
+    """
+    events = await pages.subscribe()
+    try:
+        pending = set(names) - {e.aid.name for e in await pages.search()}
+        while pending:
+            event = await events.receive()
+            if event.kind is AMSEventKind.JOINED:
+                pending.discard(event.entry.aid.name)
+    finally:
+        await events.aclose()

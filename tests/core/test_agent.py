@@ -555,3 +555,25 @@ async def test_receive_with_a_template_waits_while_suspended(container: Containe
     agent.resume()
     await listener.wait_ended()
     assert stamps == [5.0]
+
+
+async def test_ams_wait_joined_returns_once_every_named_agent_is_live(
+    container: Container,
+) -> None:
+    seen: list[tuple[list[str], float]] = []
+
+    async def wait(b: Behaviour) -> None:
+        await b.agent.ams.wait_joined("early", "late")
+        names = sorted(e.aid.name for e in await b.agent.ams.search())
+        seen.append((names, b.clock.now()))
+
+    async def start_late(b: Behaviour) -> None:
+        await b.sleep(3.0)
+        await container.start(Host("late"))
+
+    await container.start(Host("early"))
+    waiter = Call(wait)
+    await container.start(Host("waiter", waiter))
+    await container.start(Host("starter", Call(start_late)))
+    await waiter.wait_ended()
+    assert seen == [(["early", "late", "starter", "waiter"], 3.0)]

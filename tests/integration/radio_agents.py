@@ -31,7 +31,6 @@ import zenoh
 
 from agentrt import ACLMessage, Agent, CyclicBehaviour, OneShotBehaviour, Performative
 from agentrt.acl import AID, codec
-from agentrt.transport.directory import AMSEventKind
 from agentrt.transport.zenoh_config import ZenohSettings
 from agentrt.transport.zenoh_keys import PlatformKeys
 
@@ -72,7 +71,7 @@ class Attack(OneShotBehaviour):
             password=os.environ["AGENTRT_ZENOH_PASSWORD"],
             connect_timeout_ms=10_000,
         )
-        await _wait_live(self.agent, victim)  # its inbox is subscribed by then
+        await self.agent.ams.wait_joined(victim)  # its inbox is subscribed by then
         session = await asyncio.to_thread(zenoh.open, settings.to_config())
         try:
             spy = session.declare_subscriber(keys.inbox(victim), zenoh.handlers.FifoChannel(64))
@@ -96,16 +95,6 @@ class Hostile(Agent):
 
     async def setup(self) -> None:
         self.add_behaviour(Attack())
-
-
-async def _wait_live(agent: Agent, name: str) -> None:
-    """Wait until ``name`` is in the white pages (it may start after us)."""
-    async with await agent.ams.subscribe() as events:
-        if await agent.ams.search(aid=name):
-            return
-        async for event in events:
-            if event.kind is AMSEventKind.JOINED and event.entry.aid.name == name:
-                return
 
 
 def _message(sender: AID, receiver: AID, text: str) -> bytes:

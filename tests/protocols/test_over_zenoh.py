@@ -26,7 +26,6 @@ from agentrt.protocols import (
     Round,
     SubscriptionInitiator,
 )
-from agentrt.transport import AMSEventKind
 from agentrt.transport.zenoh_transport import ZenohTransport
 from tests.integration.conftest import PLATFORM, Processes, free_endpoint
 
@@ -83,19 +82,6 @@ async def boss(endpoint: str) -> AsyncIterator[Agent]:
         await transport.aclose()
 
 
-async def wait_live(agent: Agent, *names: str) -> None:
-    """Wait (on AMS events, not time) until every name is registered."""
-    events = await agent.ams.subscribe()
-    try:
-        pending = set(names) - {e.aid.name for e in await agent.ams.search()}
-        while pending:
-            event = await events.receive()
-            if event.kind is AMSEventKind.JOINED:
-                pending.discard(event.entry.aid.name)
-    finally:
-        await events.aclose()
-
-
 def to(*names: str) -> tuple[AID, ...]:
     return tuple(AID(n) for n in names)
 
@@ -103,7 +89,7 @@ def to(*names: str) -> tuple[AID, ...]:
 @pytest.mark.parametrize("act", [P.REQUEST, P.REQUEST_WHEN])
 async def test_request(children: Children, boss: Agent, act: Performative) -> None:
     children.start("arm", "RequestAgent")
-    await wait_live(boss, "arm")
+    await boss.ams.wait_joined("arm")
     ask = ACLMessage(act, receivers=to("arm"), content="grip")
     result = await RequestInitiator(ask, timeout=TIMEOUT).start(boss).result()
     assert [m.performative for m in result.agreed] == [P.AGREE]
@@ -114,7 +100,7 @@ async def test_request(children: Children, boss: Agent, act: Performative) -> No
 
 async def test_request_deadline_over_zenoh(children: Children, boss: Agent) -> None:
     children.start("mute", "SilentAgent")
-    await wait_live(boss, "mute")
+    await boss.ams.wait_joined("mute")
     ask = ACLMessage(P.REQUEST, receivers=to("mute"), content="grip")
     result = await RequestInitiator(ask, timeout=0.5).start(boss).result()
     assert result.timed_out == (AID("mute", PLATFORM),)
@@ -123,7 +109,7 @@ async def test_request_deadline_over_zenoh(children: Children, boss: Agent) -> N
 
 async def test_query(children: Children, boss: Agent) -> None:
     children.start("robot", "QueryAgent")
-    await wait_live(boss, "robot")
+    await boss.ams.wait_joined("robot")
     query = ACLMessage(P.QUERY_REF, receivers=to("robot"), content="battery")
     result = await QueryInitiator(query, timeout=TIMEOUT).start(boss).result()
     assert [(m.performative, m.content) for m in result.informs] == [(P.INFORM_REF, "0.8")]
@@ -132,7 +118,7 @@ async def test_query(children: Children, boss: Agent) -> None:
 async def test_contract_net(children: Children, boss: Agent) -> None:
     for name, price in (("cheap", 3), ("dear", 9), ("mid", 5)):
         children.start(name, "BidderAgent", f'{{"price": {price}}}')
-    await wait_live(boss, "cheap", "dear", "mid")
+    await boss.ams.wait_joined("cheap", "dear", "mid")
 
     async def cheapest(round: Round) -> Decision:
         return Accept([min(round.proposals, key=lambda p: float(str(p.content)))])
@@ -150,7 +136,7 @@ async def test_contract_net(children: Children, boss: Agent) -> None:
 async def test_iterated_contract_net(children: Children, boss: Agent) -> None:
     for name, price in (("cheap", 3), ("dear", 9), ("mid", 5)):
         children.start(name, "BidderAgent", f'{{"price": {price}}}')
-    await wait_live(boss, "cheap", "dear", "mid")
+    await boss.ams.wait_joined("cheap", "dear", "mid")
 
     def asking(p: ACLMessage) -> float:
         return float(str(p.content))
@@ -172,7 +158,7 @@ async def test_iterated_contract_net(children: Children, boss: Agent) -> None:
 
 async def test_propose(children: Children, boss: Agent) -> None:
     children.start("peer", "ProposeAgent")
-    await wait_live(boss, "peer")
+    await boss.ams.wait_joined("peer")
     near = ProposeInitiator(
         ACLMessage(P.PROPOSE, receivers=to("peer"), content="near"), timeout=TIMEOUT
     )
@@ -186,7 +172,7 @@ async def test_propose(children: Children, boss: Agent) -> None:
 
 async def test_subscribe(children: Children, boss: Agent) -> None:
     children.start("robot", "PublisherAgent")
-    await wait_live(boss, "robot")
+    await boss.ams.wait_joined("robot")
     three = asyncio.Event()
 
     class Watch(SubscriptionInitiator):

@@ -19,6 +19,7 @@ from agentrt.transport import (
     EndOfStream,
     Service,
     TransportClosedError,
+    directory,
 )
 from agentrt.transport.zenoh_keys import PlatformKeys
 from agentrt.transport.zenoh_transport import ZenohTransport
@@ -51,15 +52,7 @@ async def join(transport: ZenohTransport, name: str, container: str) -> asyncio.
 
 async def wait_joined(transport: ZenohTransport, *names: str) -> None:
     """Wait until ``transport`` has seen every name join (event-driven)."""
-    events = await transport.ams.subscribe()
-    try:
-        pending = set(names) - {e.aid.name for e in await transport.ams.search()}
-        while pending:
-            event = await events.receive()
-            if event.kind is AMSEventKind.JOINED:
-                pending.discard(event.entry.aid.name)
-    finally:
-        await events.aclose()
+    await directory.wait_joined(transport.ams, names)
 
 
 def request(sender: str, *receivers: str, content: str = "ping") -> ACLMessage:

@@ -14,7 +14,6 @@ from agentrt.acl.aid import AID
 from agentrt.acl.message import ACLMessage
 from agentrt.acl.performative import Performative
 from agentrt.behaviours.simple import CyclicBehaviour, OneShotBehaviour
-from agentrt.transport.directory import AMSEventKind
 from world.embodied import EmbodiedAgent
 
 
@@ -40,11 +39,7 @@ class _Walk(OneShotBehaviour):
 
     async def run(self) -> None:
         owner = self._owner
-        async with await owner.ams.subscribe() as events:
-            if not await owner.ams.search(aid="listener"):
-                async for event in events:
-                    if event.kind is AMSEventKind.JOINED and event.entry.aid.name == "listener":
-                        break
+        await owner.ams.wait_joined("listener")
         await owner.body.wait_for(lambda p: True)
         await self._say("far")
         owner.body.move_to((100.0, 250.0))
