@@ -77,12 +77,30 @@ class _AchieveInitiator(Initiator[AchieveResult]):
         self,
         message: ACLMessage,
         *,
-        timeout: float | None,
-        result_timeout: float | None,
-        time_base: TimeBase | None,
-        linger: float,
-        name: str | None,
+        timeout: float | None = None,
+        result_timeout: float | None = None,
+        time_base: TimeBase | None = None,
+        linger: float = 0.0,
+        name: str | None = None,
     ) -> None:
+        """Prepare the conversation (it starts when the behaviour runs).
+
+        Args:
+            message: the act to send (one of the class's acts: REQUEST or
+                REQUEST_WHEN, QUERY_IF or QUERY_REF), with its receivers and
+                content; its ``conversation_id`` is kept when set.
+            timeout: seconds (container clock) for the first answer, unless
+                ``message.reply_by`` sets the deadline.
+            result_timeout: seconds for the result after an AGREE (default:
+                as long as the first step had).
+            time_base: maps the clock to ``reply_by`` (default: sampled at start).
+            linger: seconds to keep listening, once a deadline passed with
+                responders missing, for their late replies (see :class:`Initiator`).
+            name: for logs.
+
+        Raises:
+            ProtocolError: wrong performative, no receivers, or no deadline.
+        """
         check_opening(type(self).__name__, message, self._acts, timeout)
         protocol = self._acts[message.performative]
         super().__init__(
@@ -161,11 +179,23 @@ class _AchieveResponder(Responder):
     def __init__(
         self,
         *,
-        on_request: RequestHandler | None,
-        on_result: ResultHandler | None,
-        concurrent: bool,
-        name: str | None,
+        on_request: RequestHandler | None = None,
+        on_result: ResultHandler | None = None,
+        concurrent: bool = False,
+        name: str | None = None,
     ) -> None:
+        """Configure the responder.
+
+        Args:
+            on_request: the first answer (see :meth:`handle_request`).
+            on_result: the result, an INFORM kind or FAILURE (see
+                :meth:`prepare_result`); required unless a subclass overrides
+                ``prepare_result``.
+            concurrent: prepare each result in its own behaviour, so a slow
+                result (a Request-When condition) holds up no other request;
+                first answers still go out one at a time, in arrival order.
+            name: for logs.
+        """
         if on_result is None and type(self).prepare_result is _AchieveResponder.prepare_result:
             raise ProtocolError(
                 f"{type(self).__name__}: give on_result= or override prepare_result()"
