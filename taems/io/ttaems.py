@@ -29,8 +29,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
-from typing import NoReturn, final
+from typing import NoReturn, TypeVar, final
 
 from taems._exceptions import DistributionError, Location, ParseError, StructureError
 from taems.distribution import Distribution
@@ -62,6 +63,8 @@ from taems.model import (
     Task,
 )
 from taems.validation import validate
+
+E = TypeVar("E", bound=Enum)
 
 __all__ = ["Parsed", "SourceMap", "dumps", "load", "loads", "parse"]
 
@@ -254,6 +257,19 @@ class _Fields:
         if len(args) != 1 or not isinstance(args[0], str):
             raise _Problem(self.field_offset(name), self.spec, f"({name} ID)", _count(args))
         return args[0]
+
+    def choice(self, name: str, kind: type[E], default: E, what: str) -> E:
+        """The enum member that field ``name`` spells (any case), or ``default`` if absent."""
+        if not self.has(name):
+            return default
+        text = self.atom(name).lower()
+        try:
+            return kind(text)
+        except ValueError:
+            choices = ", ".join(str(member.value) for member in kind)
+            raise _Problem(
+                self.field_offset(name), self.spec, f"{what}: {choices}", repr(text)
+            ) from None
 
     def atoms(self, name: str) -> tuple[str, ...]:
         out = []
@@ -509,18 +525,7 @@ class _Builder:
 
     def _task(self, name: str, body: list[Node], spec: list[Node]) -> Task:
         f = self._fields(name, body, _TASK_FIELDS, spec)
-        qaf = Qaf.Q_SUM
-        if f.has("qaf"):
-            text = f.atom("qaf").lower()
-            try:
-                qaf = Qaf(text)
-            except ValueError:
-                raise _Problem(
-                    f.field_offset("qaf"),
-                    name,
-                    "a QAF: " + ", ".join(q.value for q in Qaf),
-                    repr(text),
-                ) from None
+        qaf = f.choice("qaf", Qaf, Qaf.Q_SUM, "a QAF")
         return Task.model_validate(
             {
                 **self._node_common(f),
@@ -618,18 +623,7 @@ class _Builder:
         f = self._fields(name, body, _COMMITMENT_FIELDS, spec)
         if not f.has("task"):
             raise _Problem(offset_of(spec), name, "a (task ID) field", "none")
-        kind = CommitmentType.DEADLINE
-        if f.has("type"):
-            text = f.atom("type").lower()
-            try:
-                kind = CommitmentType(text)
-            except ValueError:
-                raise _Problem(
-                    f.field_offset("type"),
-                    name,
-                    "a type: " + ", ".join(t.value for t in CommitmentType),
-                    repr(text),
-                ) from None
+        kind = f.choice("type", CommitmentType, CommitmentType.DEADLINE, "a type")
         return Commitment(
             label=f.atom("label"),
             type=kind,
