@@ -144,6 +144,33 @@ Run = tuple[float, float, tuple[int, int], float, float]
 """(wall s, reported s, (PSS, USS) KiB, CPU s of one agent process, CPU s of boot)."""
 
 
+def start_boot(toml: Path) -> subprocess.Popen[str]:
+    """``agentrt boot --agents TOML`` with its output piped."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(toml)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+
+
+def line_starting(boot: subprocess.Popen[str], prefix: str, what: str) -> str:
+    """The first line boot prints that starts with ``prefix``."""
+    assert boot.stdout is not None
+    while line := boot.stdout.readline():
+        if line.startswith(prefix):
+            return line
+    raise RuntimeError(f"boot ended before {what}")
+
+
+def stop_boot(boot: subprocess.Popen[str]) -> int:
+    """SIGTERM boot and return its exit code."""
+    boot.send_signal(signal.SIGTERM)
+    code = boot.wait(timeout=60)
+    assert boot.stdout is not None
+    boot.stdout.close()
+    return code
+
+
 def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
     toml = folder / "boot.toml"
     lines = [platform_table(topology, launcher)]
@@ -151,21 +178,11 @@ def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
         lines.append(f'[[agents]]\nname = "a{i}"\nclass = "idle:Idle"\n')
     toml.write_text("\n".join(lines))
     start = time.perf_counter()
-    boot = subprocess.Popen(
-        [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(toml)],
-        stdout=subprocess.PIPE,
-        text=True,
-    )
-    assert boot.stdout is not None
+    boot = start_boot(toml)
     try:
-        while True:
-            line = boot.stdout.readline()
-            if not line:
-                raise RuntimeError("boot ended before all agents were live")
-            if line.startswith(f"all {agents} agents live"):
-                wall = time.perf_counter() - start
-                reported = float(re.findall(r"\(([\d.]+) s\)", line)[0])
-                break
+        line = line_starting(boot, f"all {agents} agents live", "all agents were live")
+        wall = time.perf_counter() - start
+        reported = float(re.findall(r"\(([\d.]+) s\)", line)[0])
         children = agent_processes(boot.pid)
         everyone = [*children_of(boot.pid), *children]  # with the launcher, if any
         assert len(children) == agents, children
@@ -173,9 +190,7 @@ def one_run(folder: Path, agents: int, topology: str, launcher: bool) -> Run:
         cpu = statistics.median(cpu_s(int(pid)) for pid in children)
         boot_cpu = cpu_s(boot.pid)
     finally:
-        boot.send_signal(signal.SIGTERM)
-        code = boot.wait(timeout=60)
-        boot.stdout.close()
+        code = stop_boot(boot)
     left = [pid for pid in everyone if Path(f"/proc/{pid}").exists()]
     if code != 0 or left:
         raise RuntimeError(f"boot exited {code}, children left: {left}")
@@ -191,23 +206,11 @@ def round_trip(folder: Path, topology: str, round_trips: int, launcher: bool) ->
         + '[[agents]]\nname = "pinger"\nclass = "idle:Pinger"\n'
         + f"args = {{ round_trips = {round_trips} }}\n"
     )
-    boot = subprocess.Popen(
-        [sys.executable, "-m", "agentrt.cli", "boot", "--agents", str(toml)],
-        stdout=subprocess.PIPE,
-        text=True,
-    )
-    assert boot.stdout is not None
+    boot = start_boot(toml)
     try:
-        while True:
-            line = boot.stdout.readline()
-            if not line:
-                raise RuntimeError("boot ended before the pinger reported")
-            if line.startswith("rtt "):
-                return line.strip()
+        return line_starting(boot, "rtt ", "the pinger reported").strip()
     finally:
-        boot.send_signal(signal.SIGTERM)
-        code = boot.wait(timeout=60)
-        boot.stdout.close()
+        code = stop_boot(boot)
         if code != 0:
             raise RuntimeError(f"boot exited {code}")
 
