@@ -130,15 +130,25 @@ def _pair(item: str, form: str) -> tuple[str, float]:
         raise ValueError(f"{item!r}: expected {form}") from None
 
 
-def _show(args: argparse.Namespace) -> int:
+def _load_evaluated(
+    args: argparse.Namespace, command: str
+) -> tuple[taems.Structure, taems.Evaluation | None] | int:
+    """The file's structure and the evaluation the arguments ask for, or the exit code."""
     structure = _load(args.file)
     if structure is None:
         return 1
     try:
-        evaluation = _evaluation(structure, args)
+        return structure, _evaluation(structure, args)
     except (ValueError, taems.TaemsError) as error:
-        print(f"agentrt taems show: {error}", file=sys.stderr)
+        print(f"agentrt taems {command}: {error}", file=sys.stderr)
         return 2
+
+
+def _show(args: argparse.Namespace) -> int:
+    loaded = _load_evaluated(args, "show")
+    if isinstance(loaded, int):
+        return loaded
+    structure, evaluation = loaded
     for line in _tree(structure, evaluation):
         print(line)
     return 0
@@ -207,14 +217,10 @@ def _dist(distribution: taems.Distribution) -> str:
 
 
 def _dot(args: argparse.Namespace) -> int:
-    structure = _load(args.file)
-    if structure is None:
-        return 1
-    try:
-        evaluation = _evaluation(structure, args)
-    except (ValueError, taems.TaemsError) as error:
-        print(f"agentrt taems dot: {error}", file=sys.stderr)
-        return 2
+    loaded = _load_evaluated(args, "dot")
+    if isinstance(loaded, int):
+        return loaded
+    structure, evaluation = loaded
     text = to_dot(structure, evaluation, title=args.file.name)
     try:
         result = render(text, args.output)
